@@ -11,3 +11,4 @@ distance_scale_m: 0.15       # unit of the cost's distance (authors' code)
 min_descent_share: 0.3       # smallest |v_z|: every reach ends within 10 s
 control_period_s: 0.1
 speed_mps: 0.1
+ignore_map_border: true      # E[I] leaves out the map's edge_cells rings (the walls), where no grasp is picked

@@ -1,21 +1,24 @@
 # scripts/train_ggcnn.py: GG-CNN on a folder of grasp shards (scripts/make_grasp_dataset.py).
 # Schema: mvp_tasks.perception.training.TrainConfig. Default cost: 20 epochs x 100 batches
-# x 8 images = 16k training images, about 15-25 min on 2 CPU cores.
-#   python scripts/train_ggcnn.py data_dir=data/grasps output=mvp_tasks/perception/weights/ggcnn_clutter.pt
+# x 8 images = 16k training images, about 50 s per epoch for ggcnn2 on 2 CPU cores.
+#   python scripts/train_ggcnn.py data_dir=data/grasps output=mvp_tasks/perception/weights/ggcnn2_clutter.pt
 data_dir: ???                 # folder of *.npz shards; validation holds out whole shards (scenes)
 output: ${hydra:runtime.output_dir}/ggcnn_best.pt   # best checkpoint (+ .json card beside it)
 run_dir: ${hydra:runtime.output_dir}                # per-epoch checkpoints, metrics.jsonl
-network: ggcnn                # ggcnn | ggcnn2
+network: ggcnn2               # ggcnn2 | ggcnn
 seed: 0
 epochs: 20
 batch_size: 8
 batches_per_epoch: 100        # null: one pass over the training images per epoch
 lr: 0.001                     # Adam
+lr_schedule: constant         # constant (the authors') | cosine: per step down to 1 % of lr over all epochs
 positive_weight: 10.0         # weight of pixels inside labelled grasps (1: plain GG-CNN MSE); ~3 % of pixels are positive
 val_fraction: 0.2             # fraction of shards held out
 max_val_images: 200           # seeded subset scored per epoch; null: all
 augment: true                 # random exact 90-degree rotations and flips
 num_threads: 2
+init: data                    # data: rescale hidden layers to unit spread on a training batch (LSUV); glorot: Keras default
+time_limit_min: null           # stop after the first epoch ending past this (minutes); null: run all epochs
 
 hydra:
   run:

@@ -13,6 +13,7 @@ from functools import lru_cache
 import numpy as np
 
 from mvp_tasks.interfaces import GraspMaps
+from mvp_tasks.perception.ggcnn import width_px_to_m
 from mvp_tasks.sensors.camera import WristFrame
 
 
@@ -73,9 +74,7 @@ def to_world(frame: WristFrame, maps: GraspMaps) -> WorldObservation:
     for i in range(3):
         points[:, i] = (R[i, 0] * rx + R[i, 1] * ry + R[i, 2]) * depth + t[i]
     a = maps.angle_rad.reshape(-1).astype(np.float32)
-    if K[0, 0] == K[1, 1]:
-        width_m = maps.width_px.reshape(-1) * depth / np.float32(K[0, 0])
-    else:
-        width_m = maps.width_px.reshape(-1) * depth * np.hypot(np.cos(a) / K[0, 0], np.sin(a) / K[1, 1])
+    width_m = width_px_to_m(maps.width_px.reshape(-1).astype(np.float32, copy=False), depth, K,
+                            angle_rad=a)
     return WorldObservation(points_xyz=points, quality=maps.quality.reshape(-1),
                             angle_rad=finger_axis_world(a, frame.cam_to_world), width_m=width_m)

@@ -42,7 +42,12 @@ from mvp_tasks.perception.preprocessing import (
     preprocess_depth,
 )
 from mvp_tasks.perception.runtime import retain_freed_memory
-from mvp_tasks.perception.weights import WeightCard, default_weights_path, load_weights
+from mvp_tasks.perception.weights import (
+    DEFAULT_NETWORK,
+    WeightCard,
+    default_weights_path,
+    load_weights,
+)
 
 __all__ = ["CropTransform", "GGCNNPredictor", "GraspPrediction", "finger_axis_camera",
            "width_px_to_m"]
@@ -74,17 +79,26 @@ def width_px_to_m(width_px, depth_m, K: np.ndarray, scale: float = 1.0, angle_ra
     """Grasp opening in metres from pixels: w_px * scale * depth / f (pinhole camera).
 
     ``scale`` converts ``width_px`` to image pixels (``crop.scale`` for widths in output
-    pixels; 1 for :class:`GraspPrediction` widths). With ``angle_rad`` the focal length
-    along the finger axis is used (exact when fx != fy), else sqrt(fx * fy).
+    pixels; 1 for :class:`GraspPrediction` widths). When fx != fy the focal length along
+    the finger axis ``angle_rad`` is used (exact), or sqrt(fx * fy) without an angle.
+    float32 arrays are computed in float32 (the pick loop converts 90,000 pixels a frame);
+    anything else in float64, returned as float32 arrays or a float.
     """
     K = _check_intrinsics(K)
     fx, fy = K[0, 0], K[1, 1]
-    w = np.asarray(width_px, np.float64) * scale * np.asarray(depth_m, np.float64)
-    if angle_rad is None:
-        out = w / np.sqrt(fx * fy)
+    single = (isinstance(width_px, np.ndarray) and width_px.dtype == np.float32
+              and isinstance(depth_m, np.ndarray) and depth_m.dtype == np.float32)
+    dtype = np.float32 if single else np.float64
+    w = np.asarray(width_px, dtype) * np.asarray(depth_m, dtype)
+    if scale != 1.0:
+        w = w * dtype(scale)
+    if fx == fy:
+        out = w / dtype(fx)
+    elif angle_rad is None:
+        out = w / dtype(np.sqrt(fx * fy))
     else:
-        a = np.asarray(angle_rad, np.float64)
-        out = w * np.hypot(np.cos(a) / fx, np.sin(a) / fy)
+        a = np.asarray(angle_rad, dtype)
+        out = w * np.hypot(np.cos(a) / dtype(fx), np.sin(a) / dtype(fy))
     return out.astype(np.float32) if isinstance(out, np.ndarray) else float(out)
 
 
@@ -123,8 +137,10 @@ class GGCNNPredictor:
     """GG-CNN with the authors' pre- and post-processing; a ``GraspPredictor``.
 
     ``weights``: None for the shipped checkpoint of ``network``
-    (``mvp_tasks/perception/weights/<network>_clutter.pt``), a ``.pt`` checkpoint with its
-    ``.json`` card, or the authors' Keras ``.hdf5``. ``crop_size``: the centre square of
+    (``mvp_tasks/perception/weights/<network>_clutter.pt``; ``network`` None: the default,
+    GG-CNN2), a ``.pt`` checkpoint with its ``.json`` card, or the authors' Keras ``.hdf5``
+    (GG-CNN); with a path the network is the one its card names, and ``network``, if
+    given, must agree. ``crop_size``: the centre square of
     the depth image the network sees; ``out_size``: the network input (must equal the
     card's ``input_size``). ``num_threads`` sets torch's (process-wide) CPU threads.
     ``sigma_*``: the post-processing Gaussian filters, output pixels. ``retain_heap``:
@@ -133,13 +149,14 @@ class GGCNNPredictor:
     Weights load here, never at import; a missing file raises ``FileNotFoundError``.
     """
 
-    def __init__(self, weights: str | None = None, network: str = "ggcnn", crop_size: int = 300,
+    def __init__(self, weights: str | None = None, network: str | None = None, crop_size: int = 300,
                  out_size: int = 300, num_threads: int | None = None, device: str = "cpu",
                  sigma_quality: float = 2.0, sigma_angle: float = 1.0,
                  sigma_width: float = 1.0, retain_heap: bool = True) -> None:
-        if network not in NETWORKS:
-            raise ValueError(f"network must be one of {sorted(NETWORKS)}, got {network!r}")
+        if network is not None and network not in NETWORKS:
+            raise ValueError(f"network must be null or one of {sorted(NETWORKS)}, got {network!r}")
         if weights is None:
+            network = network or DEFAULT_NETWORK
             path = default_weights_path(network)
             if not path.is_file():
                 raise FileNotFoundError(
@@ -150,7 +167,7 @@ class GGCNNPredictor:
         else:
             path = Path(weights).expanduser()
         net, card = load_weights(path)
-        if card.network != network:
+        if network is not None and card.network != network:
             raise ValueError(f"weights {path} are for network {card.network!r} but "
                              f"network={network!r}")
         self._configure(net, card, crop_size, out_size, num_threads, device,

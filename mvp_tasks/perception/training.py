@@ -13,7 +13,7 @@ from __future__ import annotations
 import json
 import logging
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -30,12 +30,71 @@ from mvp_tasks.perception.weights import WeightCard, save_weights
 log = logging.getLogger(__name__)
 
 
+#: Learning-rate schedules: Adam at ``lr`` throughout (the authors'), or a per-step cosine decay
+#: from ``lr`` to 1 % of it over all ``epochs`` (Loshchilov and Hutter, SGDR, ICLR 2017).
+LR_SCHEDULES = ("constant", "cosine")
+
+
+def learning_rate(config: "TrainConfig", step: int, total_steps: int) -> float:
+    """The learning rate of optimiser step ``step`` (0-based) of ``total_steps``."""
+    if config.lr_schedule == "constant":
+        return config.lr
+    floor = 0.01 * config.lr
+    return floor + 0.5 * (config.lr - floor) * (1.0 + np.cos(np.pi * step / max(total_steps, 1)))
+
+
+#: Weight initialisations: the networks' own (Keras' glorot_uniform) or rescaled to the data.
+INITS = ("data", "glorot")
+
+
+def hidden_layers(net: torch.nn.Module) -> list[torch.nn.Module]:
+    """The convolutions of ``net`` before its output ``heads``, in forward order."""
+    heads = set(net.heads.modules())
+    return [m for m in net.modules()
+            if isinstance(m, (torch.nn.Conv2d, torch.nn.ConvTranspose2d)) and m not in heads]
+
+
+def scale_to_data(net: torch.nn.Module, x: torch.Tensor, head_spread: float = 0.1) -> list[float]:
+    """Rescale each layer so that its output has unit spread on ``x`` (the heads: ``head_spread``).
+
+    Layer-sequential unit-variance initialisation (Mishkin and Matas, "All you need is a
+    good init", ICLR 2016), without the orthonormal step. GG-CNN's input is depth minus
+    its mean, clipped to +-1: in a bin seen from 0.2-0.5 m its spread is ~0.03, so with
+    glorot weights every layer's signal starts far too small and Adam spends thousands of
+    steps growing the first layer. The heads start small so the first loss is near that of
+    an all-zero prediction. Architecture and pre-processing are unchanged. Returns the
+    factor each layer (hidden layers in forward order, then the heads) was divided by.
+    """
+    factors = []
+    heads = [m for m in net.heads.modules() if isinstance(m, torch.nn.Conv2d)]
+    with torch.no_grad():
+        for layer in hidden_layers(net) + heads:
+            spread = []
+            handle = layer.register_forward_hook(lambda _m, _i, out: spread.append(float(out.std())))
+            try:
+                net(x)
+            finally:
+                handle.remove()
+            std = spread[0]
+            if not np.isfinite(std) or std <= 0.0:
+                raise ValueError(f"scale_to_data: {type(layer).__name__} output spread is {std} "
+                                 "on the initialisation batch (an all-constant input?)")
+            factor = std / (head_spread if layer in heads else 1.0)
+            layer.weight.div_(factor)
+            if layer.bias is not None:
+                layer.bias.div_(factor)
+            factors.append(factor)
+    return factors
+
+
 @dataclass(frozen=True)
 class TrainConfig:
     """Everything one training run depends on (the Hydra schema of conf/train/ggcnn.yaml).
 
     ``batches_per_epoch``: None for one pass over the training images per epoch.
     ``max_val_images``: cap on validation images per epoch (a seeded subset), None for all.
+    ``lr_schedule``: see :data:`LR_SCHEDULES` (a time limit cuts a cosine schedule short).
+    ``time_limit_min``: stop after the first epoch that ends past this many minutes.
     ``output``: where the best checkpoint (.pt, with its .json card) goes; per-epoch
     checkpoints and ``metrics.jsonl`` go to ``run_dir``.
     """
@@ -43,17 +102,20 @@ class TrainConfig:
     data_dir: str
     output: str
     run_dir: str
-    network: str = "ggcnn"
+    network: str = "ggcnn2"
     seed: int = 0
     epochs: int = 20
     batch_size: int = 8
     batches_per_epoch: int | None = 100
     lr: float = 1e-3
+    lr_schedule: str = "constant"
     positive_weight: float = 1.0
     val_fraction: float = 0.2
     max_val_images: int | None = 200
     augment: bool = True
     num_threads: int | None = 2
+    init: str = "data"
+    time_limit_min: float | None = None
 
     def __post_init__(self) -> None:
         if self.network not in NETWORKS:
@@ -65,6 +127,12 @@ class TrainConfig:
             value = getattr(self, name)
             if value is not None and int(value) < 1:
                 raise ValueError(f"{name} must be None or >= 1, got {value!r}")
+        if self.init not in INITS:
+            raise ValueError(f"init must be one of {list(INITS)}, got {self.init!r}")
+        if self.time_limit_min is not None and not self.time_limit_min > 0:
+            raise ValueError(f"time_limit_min must be None or > 0, got {self.time_limit_min!r}")
+        if self.lr_schedule not in LR_SCHEDULES:
+            raise ValueError(f"lr_schedule must be one of {list(LR_SCHEDULES)}, got {self.lr_schedule!r}")
         if not self.lr > 0:
             raise ValueError(f"lr must be > 0, got {self.lr!r}")
         if not Path(self.output).suffix == ".pt":
@@ -82,6 +150,7 @@ class EpochLog:
     val_iou_accuracy: float
     val_images: int
     seconds: float
+    lr: float
 
 
 def loss_terms(pred: torch.Tensor, target: torch.Tensor, positive_weight: float = 1.0) -> dict[str, torch.Tensor]:
@@ -170,20 +239,27 @@ def train(config: TrainConfig) -> dict:
                                           config.seed)
     train_data = GraspShardDataset(train_paths, augment=config.augment, seed=config.seed)
     val_data = GraspShardDataset(val_paths, augment=False)
-    val_idx = np.arange(len(val_data))
-    if config.max_val_images is not None and len(val_idx) > config.max_val_images:
-        val_idx = np.sort(rng.choice(len(val_data), config.max_val_images, replace=False))
-    log.info("train: %d images in %d shards; validation: %d images in %d shards (scoring %d)",
-             len(train_data), len(train_paths), len(val_data), len(val_paths), len(val_idx))
+    val_idx, test_idx = validation_split(len(val_data), config.max_val_images, rng)
+    log.info("train: %d images in %d shards; held out: %d images in %d shards (%d score epochs, "
+             "%d test the best)", len(train_data), len(train_paths), len(val_data),
+             len(val_paths), len(val_idx), len(test_idx))
 
     net = build_network(config.network).to(memory_format=torch.channels_last)
+    if config.init == "data":
+        first = _epoch_indices(len(train_data), 4 * config.batch_size, np.random.default_rng(config.seed))
+        x0 = torch.stack([train_data[int(i)][0] for i in first]).contiguous(memory_format=torch.channels_last)
+        log.info("data-dependent init: hidden layers divided by %s",
+                 ", ".join(f"{f:.3g}" for f in scale_to_data(net, x0)))
     net.train()
     optimiser = torch.optim.Adam(net.parameters(), lr=config.lr)
     per_epoch = (config.batches_per_epoch * config.batch_size if config.batches_per_epoch
                  else len(train_data))
+    steps_per_epoch = -(-per_epoch // config.batch_size)
+    total_steps, step = config.epochs * steps_per_epoch, 0
     best: dict | None = None
     metrics_path = run_dir / "metrics.jsonl"
     metrics_path.write_text("")
+    started = time.perf_counter()
     for epoch in range(1, config.epochs + 1):
         t0 = time.perf_counter()
         train_data.set_epoch(epoch)
@@ -195,15 +271,18 @@ def train(config: TrainConfig) -> dict:
             y = torch.stack([it[1] for it in items])
             terms = loss_terms(net(x), y, config.positive_weight)
             loss = sum(terms.values())
+            for group in optimiser.param_groups:
+                group["lr"] = learning_rate(config, step, total_steps)
             optimiser.zero_grad(set_to_none=True)
             loss.backward()
             optimiser.step()
+            step += 1
             for name, value in terms.items():
                 sums[name] += value.detach().item() * len(items)
         train_losses = {k: v / len(order) for k, v in sums.items()}
         val_loss, val_acc, scored = evaluate(net, val_data, val_idx, config.batch_size)
         entry = EpochLog(epoch, sum(train_losses.values()), train_losses, val_loss, val_acc,
-                         scored, time.perf_counter() - t0)
+                         scored, time.perf_counter() - t0, optimiser.param_groups[0]["lr"])
         with metrics_path.open("a") as f:
             f.write(json.dumps(asdict(entry)) + "\n")
         log.info("epoch %d/%d: train loss %.4f, val loss %.4f, val IoU-accuracy %.3f (%d images), "
@@ -215,6 +294,40 @@ def train(config: TrainConfig) -> dict:
         save_weights(net, run_dir / "checkpoints" / f"epoch_{epoch:03d}.pt", card)
         score = (-np.inf if np.isnan(val_acc) else val_acc, -val_loss)
         if best is None or score > best["score"]:
-            best = {"score": score, "metrics": metrics}
+            best = {"score": score, "metrics": metrics, "card": card,
+                    "state": {k: v.detach().clone() for k, v in net.state_dict().items()}}
             save_weights(net, config.output, card)
+        if (config.time_limit_min is not None
+                and time.perf_counter() - started > 60.0 * config.time_limit_min):
+            log.info("time limit of %.0f min reached after epoch %d", config.time_limit_min, epoch)
+            break
+    if len(test_idx):
+        net.load_state_dict(best["state"])
+        metrics = {**best["metrics"], **held_out_metrics(net, val_data, test_idx, config.batch_size)}
+        log.info("best (epoch %d) on the %d held-out images no epoch was scored on: IoU-accuracy "
+                 "%.3f (%d labelled)", metrics["epoch"], len(test_idx),
+                 metrics["test_iou_accuracy"], metrics["test_images_scored"])
+        save_weights(net, config.output, replace(best["card"], metrics=metrics))
+        best["metrics"] = metrics
     return {"output": str(config.output), "metrics_jsonl": str(metrics_path), **best["metrics"]}
+
+
+def validation_split(n: int, max_val_images: int | None, rng: np.random.Generator
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """(scored every epoch, test) indices of ``n`` held-out images.
+
+    With ``max_val_images`` < n, a seeded subset is scored every epoch (and picks the best
+    checkpoint); the rest test that best checkpoint once, free of the selection's bias.
+    """
+    if max_val_images is None or n <= max_val_images:
+        return np.arange(n), np.zeros(0, np.int64)
+    val_idx = np.sort(rng.choice(n, max_val_images, replace=False))
+    return val_idx, np.setdiff1d(np.arange(n), val_idx)
+
+
+def held_out_metrics(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray,
+                     batch_size: int, prefix: str = "test") -> dict:
+    """Card metrics of ``net`` on images ``indices``: ``<prefix>_loss``, ``_iou_accuracy``,
+    ``_images_scored`` (the labelled ones)."""
+    loss, acc, scored = evaluate(net, data, indices, batch_size)
+    return {f"{prefix}_loss": loss, f"{prefix}_iou_accuracy": acc, f"{prefix}_images_scored": scored}

@@ -22,6 +22,9 @@ from mvp_tasks.perception.preprocessing import WIDTH_SCALE_PX
 CARD_FORMAT = "mvp_tasks.ggcnn-weights/1"
 #: Where the shipped checkpoints live: ``<network>_clutter.pt`` and its ``.json`` card.
 WEIGHTS_DIR = Path(__file__).resolve().parent / "weights"
+#: The network of the default ``perception=ggcnn``: its shipped checkpoint is the better one
+#: (see weights/README.md).
+DEFAULT_NETWORK = "ggcnn2"
 KERAS_SUFFIXES = (".hdf5", ".h5")
 
 
@@ -68,7 +71,7 @@ def card_path(weights_path: str | Path) -> Path:
     return Path(weights_path).with_suffix(".json")
 
 
-def default_weights_path(network: str = "ggcnn") -> Path:
+def default_weights_path(network: str = DEFAULT_NETWORK) -> Path:
     """The shipped checkpoint of ``network`` (may not exist yet)."""
     return WEIGHTS_DIR / f"{network}_clutter.pt"
 

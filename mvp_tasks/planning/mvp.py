@@ -65,6 +65,7 @@ def expected_information_gain(
     half_width_m: float,
     rows: np.ndarray | None = None,
     cols: np.ndarray | None = None,
+    border_cells: int = 0,
 ) -> np.ndarray:
     """E[I] of a view centred over each cell (Morrison et al. 2019, Sec. IV-B, Eq. 3).
 
@@ -72,17 +73,31 @@ def expected_information_gain(
     footprint of half-side ``half_width_m``: sum_c' w(c, c') H(c') / sum_c' w(c, c'), with
     w = exp(-|x_c - x_c'|^2 / (2 sigma^2)). The part of a footprint that falls off the map is
     left out rather than counted as zero entropy, so the map's border does not pull every view
-    to its centre (the authors blur the entropy map with a reflecting border). Separable:
-    (A_J H A_K^T) / ((A_J 1)(A_K 1)^T) with the matrices of ``footprint_kernel``. With
-    ``rows`` / ``cols`` (index arrays) only the views above those cells, (len(rows), len(cols)).
+    to its centre (the authors blur the entropy map with a reflecting border); so are the
+    outer ``border_cells`` rings of the map, where no grasp is ever chosen (a view over them
+    only has them: 0). Separable: (A_J (m H) A_K^T) / ((A_J m_J)(A_K m_K)^T) with the
+    matrices of ``footprint_kernel`` and m the inner-cell mask. With ``rows`` / ``cols``
+    (index arrays) only the views above those cells, (len(rows), len(cols)).
     """
     h = np.asarray(entropy, dtype=np.float64)
     if h.ndim != 2:
         raise ValueError(f"expected_information_gain: entropy must be (J, K), got shape {h.shape}")
     check_positive("expected_information_gain.sigma_m", sigma_m)
+    if isinstance(border_cells, bool) or not isinstance(border_cells, numbers.Integral) or not (
+        0 <= border_cells and 2 * border_cells < min(h.shape)
+    ):
+        raise ValueError(f"expected_information_gain: border_cells must be an integer in "
+                         f"[0, {(min(h.shape) - 1) // 2}] for a {h.shape} map, got {border_cells!r}")
     a_j = footprint_kernel(h.shape[0], cell_size_m, sigma_m, half_width_m, rows)
     a_k = footprint_kernel(h.shape[1], cell_size_m, sigma_m, half_width_m, cols)
-    return (a_j @ h @ a_k.T) / np.outer(a_j.sum(axis=1), a_k.sum(axis=1))
+    if border_cells == 0:
+        return (a_j @ h @ a_k.T) / np.outer(a_j.sum(axis=1), a_k.sum(axis=1))
+    b = int(border_cells)
+    m_j, m_k = np.zeros(h.shape[0]), np.zeros(h.shape[1])
+    m_j[b:-b], m_k[b:-b] = 1.0, 1.0
+    weight = np.outer(a_j @ m_j, a_k @ m_k)
+    gain = a_j @ (h * np.outer(m_j, m_k)) @ a_k.T
+    return np.divide(gain, weight, out=np.zeros_like(gain), where=weight > 0)
 
 
 def exploration_cost(
@@ -120,7 +135,10 @@ class MVPPolicy(ObservesEveryStep):
     ``distance_scale_m``: unit of the cost's distance; ``min_descent_share``: the smallest
     |v_z| (the horizontal part is capped at sqrt(1 - share^2)) so that every reach ends within
     (z_max - z_min) / (share * speed) seconds; ``control_period_s`` / ``speed_mps``: the loop's
-    rate and speed, which set the stop tolerance (half a step above ``z_min_m``).
+    rate and speed, which set the stop tolerance (half a step above ``z_min_m``);
+    ``ignore_map_border``: leave the map's ``edge_cells`` rings, where the map never picks a
+    grasp (the bin's walls), out of E[I]. Counted, the walls' unpickable ridges and occluded
+    corners kept pulling the camera onto the workspace's limits.
     """
 
     def __init__(
@@ -134,6 +152,7 @@ class MVPPolicy(ObservesEveryStep):
         min_descent_share: float = 0.3,
         control_period_s: float = 0.1,
         speed_mps: float = 0.1,
+        ignore_map_border: bool = True,
     ) -> None:
         if isinstance(gamma, bool) or not isinstance(gamma, numbers.Real) or not (
             math.isfinite(gamma) and gamma >= 0
@@ -149,6 +168,9 @@ class MVPPolicy(ObservesEveryStep):
         self.min_descent_share = check_fraction("MVPPolicy.min_descent_share", min_descent_share)
         self.control_period_s = check_positive("MVPPolicy.control_period_s", control_period_s)
         self.speed_mps = check_positive("MVPPolicy.speed_mps", speed_mps)
+        if not isinstance(ignore_map_border, bool):
+            raise ValueError(f"MVPPolicy.ignore_map_border must be true or false, got {ignore_map_border!r}")
+        self.ignore_map_border = ignore_map_border
         self._max_horizontal = math.sqrt(1.0 - self.min_descent_share**2)
         self._stop_tolerance_m = 0.5 * self.speed_mps * self.control_period_s
         self._viewpoints = 0
@@ -159,7 +181,8 @@ class MVPPolicy(ObservesEveryStep):
         width = footprint_width_m(camera_z_m, self.fov_rad)
         cell = grid.spec.cell_size_m
         sigma = max(width / 6.0, 1e-3 * cell)
-        return expected_information_gain(grid.entropy(), cell, sigma, 0.5 * width, rows, cols)
+        border = grid.edge_cells if self.ignore_map_border else 0
+        return expected_information_gain(grid.entropy(), cell, sigma, 0.5 * width, rows, cols, border)
 
     def utility(self, grid, camera_xyz: np.ndarray, rows=None, cols=None) -> np.ndarray:
         """(J, K): U = E[I] - gamma * r for a view above each cell at the camera's height (only

@@ -3,7 +3,8 @@
 Figures (milliseconds, medians over frames): pre-processing (crop + inpaint + resize +
 normalise), forward, post-processing, and the whole ``predict``; plus the plain forward
 with transposed convolutions, in NCHW and channels-last, that the fast path replaces, and
-``predict`` on one thread.
+``predict`` on one thread. Then ``predict`` and forward of GG-CNN2, the network of the
+shipped default checkpoint (``ggcnn2_*``).
 The input is a 480 x 640 depth image of a bin-like scene with 5 % invalid pixels.
 """
 
@@ -15,7 +16,7 @@ import numpy as np
 import torch
 
 from mvp_tasks.perception.ggcnn import GGCNNPredictor
-from mvp_tasks.perception.networks import GGCNN
+from mvp_tasks.perception.networks import GGCNN, GGCNN2
 from mvp_tasks.perception.preprocessing import normalise_depth, postprocess
 
 FRAMES_PER_REPEAT = 20
@@ -89,5 +90,15 @@ def run(repeats: int) -> dict[str, float]:
     torch.set_num_threads(1)
     predictor.predict(depth, K)
     figures["predict_1_thread_ms"] = _median_ms(lambda: predictor.predict(depth, K), frames)
+    torch.set_num_threads(THREADS)
+
+    second = GGCNNPredictor.from_network(GGCNN2().eval(), crop_size=300, out_size=300)
+    for _ in range(5):
+        second.predict(depth, K)
+    figures["ggcnn2_predict_ms"] = _median_ms(lambda: second.predict(depth, K), frames)
+    figures["ggcnn2_forward_ms"] = _median_ms(lambda: second.forward(pre.depth_m), frames)
+    torch.set_num_threads(1)
+    second.predict(depth, K)
+    figures["ggcnn2_predict_1_thread_ms"] = _median_ms(lambda: second.predict(depth, K), frames)
     torch.set_num_threads(THREADS)
     return figures

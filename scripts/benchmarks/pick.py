@@ -24,19 +24,19 @@ from mvp_tasks.experiment.observation import to_world
 from mvp_tasks.experiment.pick_loop import run_pile
 from mvp_tasks.perception.ggcnn import GGCNNPredictor
 from mvp_tasks.perception.networks import NETWORKS
-from mvp_tasks.perception.weights import default_weights_path
+from mvp_tasks.perception.weights import DEFAULT_NETWORK, default_weights_path
 from mvp_tasks.tasks import read_wrist_frame
 
 from .timing import CONF_DIR
 
 
 def _world(num_objects: int):
-    trained = default_weights_path("ggcnn").is_file()
+    trained = default_weights_path(DEFAULT_NETWORK).is_file()
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         cfg = compose("config", overrides=[f"task.num_objects={num_objects}", "output_dir=/tmp/mvp_bench",
                                            *os.environ.get("MVP_BENCH_OVERRIDES", "").split()])
     torch.manual_seed(0)
-    predictor = None if trained else GGCNNPredictor.from_network(NETWORKS["ggcnn"]())
+    predictor = None if trained else GGCNNPredictor.from_network(NETWORKS[DEFAULT_NETWORK]())
     world, settings = build(cfg, predictor=predictor)
     return world, settings, trained
 

@@ -226,6 +226,12 @@ def test_camera_points_and_width_in_metres(predictor):
     K2[1, 1] = 300.0
     assert width_px_to_m(60.0, 0.5, K2, angle_rad=np.pi / 2) == pytest.approx(0.1)  # along rows
     assert width_px_to_m(60.0, 0.5, K2, angle_rad=0.0) == pytest.approx(0.05)  # along columns
+    assert width_px_to_m(60.0, 0.5, K2) == pytest.approx(60.0 * 0.5 / np.sqrt(600.0 * 300.0))
+    # float32 maps stay float32, exactly w * z / f in single precision (the pick loop's path)
+    w32, z32 = np.array([37.3, 12.1], np.float32), np.array([0.41, 0.287], np.float32)
+    out = width_px_to_m(w32, z32, K)
+    assert out.dtype == np.float32
+    np.testing.assert_array_equal(out, w32 * z32 / np.float32(600.0))
     np.testing.assert_allclose(maps.width_m(K), maps.width_px * maps.depth_m / 600, rtol=1e-5)
     np.testing.assert_allclose(finger_axis_camera([0.0, np.pi / 2]), [[1, 0, 0], [0, -1, 0]],
                                atol=1e-12)

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from mvp_tasks.perception.dataset import write_shard
-from mvp_tasks.perception.training import TrainConfig
+from mvp_tasks.perception.networks import build_network
+from mvp_tasks.perception.training import TrainConfig, hidden_layers, scale_to_data
 
 REPO = Path(__file__).resolve().parents[2]
 SIZE = 96  # a multiple of 12, small so the test takes seconds
@@ -52,6 +53,37 @@ def test_train_config_validates_fields(tmp_path):
         TrainConfig(data_dir="d", output="o.pt", run_dir="r", epochs=0)
     with pytest.raises(ValueError, match="output must be a .pt"):
         TrainConfig(data_dir="d", output="o.ckpt", run_dir="r")
+    with pytest.raises(ValueError, match=r"init must be one of \['data', 'glorot'\], got 'lsuv'"):
+        TrainConfig(data_dir="d", output="o.pt", run_dir="r", init="lsuv")
+    with pytest.raises(ValueError, match=r"lr_schedule must be one of \['constant', 'cosine'\], got 'step'"):
+        TrainConfig(data_dir="d", output="o.pt", run_dir="r", lr_schedule="step")
+    with pytest.raises(ValueError, match="time_limit_min must be None or > 0, got 0"):
+        TrainConfig(data_dir="d", output="o.pt", run_dir="r", time_limit_min=0)
+
+
+@pytest.mark.parametrize("name", ["ggcnn", "ggcnn2"])
+def test_scale_to_data_gives_unit_spread_layers_and_small_heads(name):
+    torch = pytest.importorskip("torch")
+    torch.manual_seed(0)
+    net = build_network(name)
+    x = torch.from_numpy(np.random.default_rng(0).normal(0, 0.03, (4, 1, 96, 96)).astype(np.float32))
+    layers = hidden_layers(net)
+    assert net.heads not in layers and len(layers) == (6 if name == "ggcnn" else 8)
+    factors = scale_to_data(net, x)
+    assert len(factors) == len(layers) + 1 and factors[0] < 0.1  # input spread 0.03: grown ~30x
+    seen = {}
+    def record(module, _inputs, output):
+        seen[module] = float(output.std())
+
+    hooks = [m.register_forward_hook(record) for m in layers]
+    with torch.no_grad():
+        out = net(x)
+    for h in hooks:
+        h.remove()
+    assert [seen[m] for m in layers] == pytest.approx([1.0] * len(layers), rel=1e-4)
+    assert float(out.std()) == pytest.approx(0.1, rel=1e-4)
+    with pytest.raises(ValueError, match="output spread is 0.0"):
+        scale_to_data(build_network(name), torch.zeros(1, 1, 96, 96))
 
 
 def test_train_ggcnn_script_end_to_end(tmp_path):
@@ -60,8 +92,10 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
     best = tmp_path / "best" / "ggcnn_test.pt"
     run_dir = tmp_path / "run"
     cmd = [sys.executable, str(REPO / "scripts" / "train_ggcnn.py"), f"data_dir={data}",
-           f"output={best}", f"hydra.run.dir={run_dir}", "epochs=1", "batch_size=2",
-           "batches_per_epoch=2", "val_fraction=0.34", "num_threads=1", "seed=3"]
+           f"output={best}", f"hydra.run.dir={run_dir}", "batch_size=2",
+           "batches_per_epoch=2", "val_fraction=0.34", "num_threads=1", "seed=3",
+           "epochs=5", "time_limit_min=0.0001",  # the time limit stops it after epoch 1
+           "max_val_images=2", "lr_schedule=cosine"]  # 2 of the 3 held-out images pick the best, 1 tests it
     done = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
 
@@ -69,17 +103,34 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
     assert len(lines) == 1
     entry = json.loads(lines[0])
     assert entry["epoch"] == 1 and np.isfinite(entry["train_loss"]) and np.isfinite(entry["val_loss"])
-    assert 0.0 <= entry["val_iou_accuracy"] <= 1.0 and entry["val_images"] == 3
+    assert 0.0 <= entry["val_iou_accuracy"] <= 1.0 and entry["val_images"] == 2
     assert set(entry["train_losses"]) == {"quality", "cos2phi", "sin2phi", "width"}
     assert (run_dir / "checkpoints" / "epoch_001.pt").is_file()
     assert (run_dir / "checkpoints" / "epoch_001.json").is_file()
 
     card = json.loads(best.with_suffix(".json").read_text())
-    assert card["network"] == "ggcnn" and card["input_size"] == SIZE
+    assert card["network"] == "ggcnn2" and card["input_size"] == SIZE
     assert card["data"]["recipes"] == [{"generator": "test box on a plane"}]
     assert len(card["data"]["val_shards"]) == 1 and len(card["data"]["train_shards"]) == 2
     assert not set(card["data"]["val_shards"]) & set(card["data"]["train_shards"])
     assert card["training"]["seed"] == 3 and card["metrics"]["epoch"] == 1
+    assert card["metrics"]["test_images_scored"] == 1
+    assert card["metrics"]["test_iou_accuracy"] in (0.0, 1.0)
+
+    # scripts/eval_ggcnn.py re-derives the same test images from the card, and scores them alike
+    evaluate = [sys.executable, str(REPO / "scripts" / "eval_ggcnn.py"), f"--data-dir={data}",
+                f"--weights={best}", "--threads=1"]
+    done = subprocess.run(evaluate, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    figures = json.loads(done.stdout)
+    assert figures["test_images_scored"] == 1 and figures["images_evaluated"] == 1
+    assert figures["test_iou_accuracy"] == card["metrics"]["test_iou_accuracy"]
+    assert figures["test_loss"] == pytest.approx(card["metrics"]["test_loss"], rel=1e-6)
+    done = subprocess.run(evaluate + ["--images=all"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0 and json.loads(done.stdout)["all_images_scored"] == 9
+    done = subprocess.run(evaluate + ["--images=val", "--write-card"], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 2 and "--write-card records test figures" in done.stderr
 
     from mvp_tasks.perception.ggcnn import GGCNNPredictor
 
@@ -87,3 +138,45 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
     depth, _ = _box_scene(np.random.default_rng(9))
     maps = predictor.predict(depth, np.array([[100.0, 0, 48], [0, 100.0, 48], [0, 0, 1]]))
     assert maps.quality.shape == (SIZE, SIZE) and np.all(np.isfinite(maps.quality))
+
+
+def test_validation_split_holds_a_test_set_back_from_model_selection():
+    from mvp_tasks.perception.training import validation_split
+
+    val, test = validation_split(10, 4, np.random.default_rng(0))
+    assert len(val) == 4 and len(test) == 6 and not set(val) & set(test)
+    assert sorted([*val, *test]) == list(range(10))
+    again, _ = validation_split(10, 4, np.random.default_rng(0))
+    np.testing.assert_array_equal(val, again)
+    val, test = validation_split(10, None, np.random.default_rng(0))
+    assert list(val) == list(range(10)) and len(test) == 0
+
+
+def test_cosine_learning_rate_decays_from_lr_to_one_percent():
+    from mvp_tasks.perception.training import learning_rate
+
+    cosine = TrainConfig(data_dir="d", output="o.pt", run_dir="r", lr=0.002, lr_schedule="cosine")
+    assert learning_rate(cosine, 0, 100) == pytest.approx(0.002)
+    assert learning_rate(cosine, 50, 100) == pytest.approx(0.5 * (0.002 + 0.00002))
+    assert learning_rate(cosine, 100, 100) == pytest.approx(0.00002)
+    rates = [learning_rate(cosine, s, 100) for s in range(101)]
+    assert all(a > b for a, b in zip(rates, rates[1:]))
+    constant = TrainConfig(data_dir="d", output="o.pt", run_dir="r", lr=0.002)
+    assert {learning_rate(constant, s, 100) for s in (0, 50, 99)} == {0.002}
+
+
+def test_training_is_reproducible_from_its_seed(tmp_path):
+    torch = pytest.importorskip("torch")
+    data = tmp_path / "shards"
+    _write_shards(data)
+    outputs = []
+    for run in ("a", "b"):
+        best = tmp_path / run / "best.pt"
+        cmd = [sys.executable, str(REPO / "scripts" / "train_ggcnn.py"), f"data_dir={data}",
+               f"output={best}", f"hydra.run.dir={tmp_path / run}", "epochs=2", "batch_size=2",
+               "batches_per_epoch=2", "val_fraction=0.34", "num_threads=1", "lr_schedule=cosine"]
+        done = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, done.stderr[-3000:]
+        outputs.append(torch.load(tmp_path / run / "checkpoints" / "epoch_002.pt", weights_only=True))
+    a, b = outputs
+    assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)

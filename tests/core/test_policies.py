@@ -66,8 +66,9 @@ def _reach(policy, grid, start=START, max_steps=400, rng=None):
 
 
 # ------------------------------------------------------------------------------------- E[I]
-def _direct_information_gain(entropy, cell, sigma, half):
-    """E[I] by the definition: a Gaussian-weighted mean over the map cells in the footprint."""
+def _direct_information_gain(entropy, cell, sigma, half, border=0):
+    """E[I] by the definition: a Gaussian-weighted mean over the map cells in the footprint
+    (and not in the ``border`` outer rings; 0 where the footprint holds none)."""
     j, k = entropy.shape
     radius = math.floor(half / cell + 1e-9)
     out = np.zeros_like(entropy)
@@ -76,11 +77,12 @@ def _direct_information_gain(entropy, cell, sigma, half):
             num = den = 0.0
             for c in range(j):
                 for d in range(k):
-                    if abs(a - c) <= radius and abs(b - d) <= radius:
+                    inner = border <= c < j - border and border <= d < k - border
+                    if abs(a - c) <= radius and abs(b - d) <= radius and inner:
                         w = math.exp(-(((a - c) * cell) ** 2 + ((b - d) * cell) ** 2) / (2 * sigma**2))
                         num += w * entropy[c, d]
                         den += w
-            out[a, b] = num / den
+            out[a, b] = num / den if den > 0 else 0.0
     return out
 
 
@@ -89,6 +91,41 @@ def test_information_gain_equals_direct_weighted_sum():
     entropy = rng.uniform(0, math.log(10), size=(9, 7))
     fast = expected_information_gain(entropy, 0.01, 0.015, 0.035)
     np.testing.assert_allclose(fast, _direct_information_gain(entropy, 0.01, 0.015, 0.035), atol=1e-12)
+
+
+def test_information_gain_leaves_out_the_map_border():
+    rng = np.random.default_rng(3)
+    entropy = rng.uniform(0, math.log(10), size=(9, 8))
+    fast = expected_information_gain(entropy, 0.01, 0.015, 0.025, border_cells=2)
+    np.testing.assert_allclose(fast, _direct_information_gain(entropy, 0.01, 0.015, 0.025, 2),
+                               atol=1e-12)
+    narrow = expected_information_gain(entropy, 0.01, 0.015, 0.015, border_cells=2)
+    assert narrow[0, 0] == 0.0 and narrow[2, 2] > 0.0  # footprint +-1 cell: only border at [0, 0]
+    entropy[:2] = 1e6  # the border's own entropy never counts
+    np.testing.assert_array_equal(
+        expected_information_gain(entropy, 0.01, 0.015, 0.025, border_cells=2), fast)
+    rows, cols = np.array([1, 4]), np.array([0, 5, 7])
+    np.testing.assert_allclose(
+        expected_information_gain(entropy, 0.01, 0.015, 0.025, rows, cols, border_cells=2),
+        fast[np.ix_(rows, cols)], atol=1e-12)
+    for bad in (-1, 4, 1.5, True):
+        with pytest.raises(ValueError, match=r"border_cells must be an integer in \[0, 3\]"):
+            expected_information_gain(entropy, 0.01, 0.015, 0.025, border_cells=bad)
+
+
+def test_mvp_information_gain_ignores_the_map_edge_cells_unless_told():
+    grid = GridMap(GridSpec(size_m=0.05, cell_size_m=0.005), edge_cells=2)  # 10 x 10
+    rng = np.random.default_rng(4)
+    pts = np.column_stack([rng.uniform(-0.025, 0.025, (300, 2)), np.zeros(300)])
+    grid.add_observation(pts, rng.random(300), rng.uniform(0, 3, 300), np.zeros(300))
+    z, fov = 0.1, 0.2
+    width = 2 * z * math.tan(0.5 * fov)
+    for ignore, border in ((True, 2), (False, 0)):
+        policy = MVPPolicy(gamma=0.0, fov_rad=fov, ignore_map_border=ignore)
+        expected = _direct_information_gain(grid.entropy(), 0.005, width / 6, width / 2, border)
+        np.testing.assert_allclose(policy.information_gain(grid, z), expected, atol=1e-12)
+    with pytest.raises(ValueError, match="MVPPolicy.ignore_map_border must be true or false, got 1"):
+        MVPPolicy(gamma=0.0, ignore_map_border=1)
 
 
 def test_mvp_information_gain_uses_the_footprint_at_the_camera_height():

@@ -1,4 +1,4 @@
-"""The shipped GG-CNN checkpoint: loads with no download, carries its card, finds an obvious grasp."""
+"""The shipped GG-CNN checkpoints: load with no download, carry their cards, find an obvious grasp."""
 
 import json
 
@@ -6,12 +6,16 @@ import numpy as np
 import pytest
 
 from mvp_tasks.perception.ggcnn import GGCNNPredictor
-from mvp_tasks.perception.weights import default_weights_path
+from mvp_tasks.perception.weights import DEFAULT_NETWORK, default_weights_path
 from mvp_tasks.sensors.camera import intrinsics_from_fov
 
+NETWORKS = ("ggcnn2", "ggcnn")
 
-def test_card_gives_the_data_recipe_seed_and_metrics():
-    card = json.loads(default_weights_path("ggcnn").with_suffix(".json").read_text())
+
+@pytest.mark.parametrize("network", NETWORKS)
+def test_card_gives_the_data_recipe_seed_and_metrics(network):
+    card = json.loads(default_weights_path(network).with_suffix(".json").read_text())
+    assert card["network"] == network
     recipe = card["data"]["recipes"][0]
     assert recipe["task"] == "ClutterBin-v1" and recipe["piles"] > 0 and recipe["sensor"] == "d435"
     assert card["training"]["seed"] == 0
@@ -19,9 +23,16 @@ def test_card_gives_the_data_recipe_seed_and_metrics():
     assert card["data"]["held_out"].startswith("whole shards")
 
 
-@pytest.fixture(scope="module")
-def predictor():
-    return GGCNNPredictor(num_threads=1)
+def test_the_default_predictor_loads_the_shipped_ggcnn2():
+    assert DEFAULT_NETWORK == "ggcnn2"
+    predictor = GGCNNPredictor(num_threads=1)
+    assert predictor.card.network == "ggcnn2"
+    assert predictor.weights_path == str(default_weights_path("ggcnn2"))
+
+
+@pytest.fixture(scope="module", params=NETWORKS)
+def predictor(request):
+    return GGCNNPredictor(network=request.param, num_threads=1)
 
 
 def test_quality_peaks_on_a_box_across_its_narrow_side(predictor):

@@ -1,0 +1,90 @@
+"""IoU-accuracy of a GG-CNN checkpoint on grasp shards (scripts/make_grasp_dataset.py).
+
+    python scripts/eval_ggcnn.py --data-dir data/grasps_v1                 # shipped default
+    python scripts/eval_ggcnn.py --data-dir data/grasps_v1 --weights mvp_tasks/perception/weights/ggcnn_clutter.pt
+    python scripts/eval_ggcnn.py --data-dir data/grasps_v1 --images all \\
+        --weights ../shared/reference/ggcnn_cornell_keras/<file>.hdf5       # the authors' GG-CNN
+
+``--images``:
+- ``test`` (default): the checkpoint's held-out shards (its card's ``val_shards``) less the
+  subset its training scored every epoch to pick the best one; an unbiased figure;
+- ``val``: that subset; ``held_out``: both; ``all``: every shard in ``--data-dir``
+  (for weights trained elsewhere, such as the authors').
+
+Prints one JSON object. ``--write-card`` records the ``test`` figures in the checkpoint's
+card (what ``scripts/train_ggcnn.py`` does at the end of a run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from mvp_tasks.perception.dataset import GraspShardDataset, list_shards
+from mvp_tasks.perception.training import held_out_metrics, validation_split
+from mvp_tasks.perception.weights import card_path, default_weights_path, load_weights, save_weights
+
+IMAGES = ("test", "val", "held_out", "all")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--data-dir", required=True, help="folder of grasp shards (*.npz)")
+    parser.add_argument("--weights", default=str(default_weights_path()),
+                        help="a .pt checkpoint with its .json card, or a Keras .hdf5")
+    parser.add_argument("--images", default="test", choices=IMAGES)
+    parser.add_argument("--batch-size", type=int, default=8)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--write-card", action="store_true",
+                        help="record the test figures in the checkpoint's card (.pt only)")
+    args = parser.parse_args(argv)
+    if args.write_card and args.images != "test":
+        parser.error(f"--write-card records test figures: needs --images test, got {args.images!r}")
+    torch.set_num_threads(args.threads)
+
+    net, card = load_weights(args.weights)
+    shards = {p.name: p for p in list_shards(args.data_dir)}
+    if args.images == "all":
+        paths = sorted(shards.values())
+    else:
+        held = card.data.get("val_shards")
+        if not held:
+            parser.error(f"--images {args.images}: the card of {args.weights} lists no held-out "
+                         f"shards (data.val_shards); use --images all")
+        missing = sorted(set(held) - set(shards))
+        if missing:
+            parser.error(f"--data-dir {args.data_dir} lacks {len(missing)} held-out shards of "
+                         f"this checkpoint, e.g. {missing[0]}: it was trained on other data")
+        paths = [shards[name] for name in held]
+    data = GraspShardDataset(paths, augment=False)
+    if args.images == "all":
+        indices = np.arange(len(data))
+    else:
+        training = card.training
+        val_idx, test_idx = validation_split(len(data), training.get("max_val_images"),
+                                             np.random.default_rng(training.get("seed", 0)))
+        indices = {"test": test_idx, "val": val_idx,
+                   "held_out": np.arange(len(data))}[args.images]
+    if not len(indices):
+        parser.error(f"--images {args.images}: no images (the training scored every held-out one)")
+    metrics = held_out_metrics(net, data, indices, args.batch_size, prefix=args.images)
+    result = {"weights": args.weights, "network": card.network, "images": args.images,
+              "shards": len(paths), "images_evaluated": int(len(indices)), **metrics}
+    print(json.dumps(result, indent=2))
+    if args.write_card:
+        path = Path(args.weights)
+        if path.suffix != ".pt":
+            parser.error(f"--write-card needs a .pt checkpoint, got {path.name}")
+        save_weights(net, path, replace(card, metrics={**card.metrics, **metrics}))
+        print(f"wrote {card_path(path)}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
