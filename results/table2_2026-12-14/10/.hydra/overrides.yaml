@@ -1,3 +1,0 @@
-- variant=no_exploration
-- experiment=table2
-- experiment.piles=4

@@ -1,3 +1,0 @@
-- variant=fixed_25
-- experiment=table2
-- experiment.piles=4

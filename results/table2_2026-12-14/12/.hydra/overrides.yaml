@@ -1,3 +1,0 @@
-- variant=fixed_50
-- experiment=table2
-- experiment.piles=4

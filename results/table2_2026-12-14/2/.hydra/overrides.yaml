@@ -1,3 +1,0 @@
-- variant=mvp_g010
-- experiment=table2
-- experiment.piles=4

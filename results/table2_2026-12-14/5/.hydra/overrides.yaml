@@ -1,3 +1,0 @@
-- variant=mvp_g040
-- experiment=table2
-- experiment.piles=4

@@ -1,3 +1,0 @@
-- variant=mvp_g050
-- experiment=table2
-- experiment.piles=4

@@ -1,3 +1,0 @@
-- variant=single_view
-- experiment=table2
-- experiment.piles=4
