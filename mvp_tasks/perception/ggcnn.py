@@ -99,7 +99,7 @@ def width_px_to_m(width_px, depth_m, K: np.ndarray, scale: float = 1.0, angle_ra
     else:
         a = np.asarray(angle_rad, dtype)
         out = w * np.hypot(np.cos(a) / dtype(fx), np.sin(a) / dtype(fy))
-    return out.astype(np.float32) if isinstance(out, np.ndarray) else float(out)
+    return out.astype(np.float32, copy=False) if isinstance(out, np.ndarray) else float(out)
 
 
 def finger_axis_camera(angle_rad) -> np.ndarray:

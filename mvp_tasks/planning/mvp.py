@@ -90,11 +90,9 @@ def expected_information_gain(
                          f"[0, {(min(h.shape) - 1) // 2}] for a {h.shape} map, got {border_cells!r}")
     a_j = footprint_kernel(h.shape[0], cell_size_m, sigma_m, half_width_m, rows)
     a_k = footprint_kernel(h.shape[1], cell_size_m, sigma_m, half_width_m, cols)
-    if border_cells == 0:
-        return (a_j @ h @ a_k.T) / np.outer(a_j.sum(axis=1), a_k.sum(axis=1))
     b = int(border_cells)
     m_j, m_k = np.zeros(h.shape[0]), np.zeros(h.shape[1])
-    m_j[b:-b], m_k[b:-b] = 1.0, 1.0
+    m_j[b:h.shape[0] - b], m_k[b:h.shape[1] - b] = 1.0, 1.0
     weight = np.outer(a_j @ m_j, a_k @ m_k)
     gain = a_j @ (h * np.outer(m_j, m_k)) @ a_k.T
     return np.divide(gain, weight, out=np.zeros_like(gain), where=weight > 0)

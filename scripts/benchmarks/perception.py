@@ -45,6 +45,23 @@ def _median_ms(fn, frames: int) -> float:
     return float(np.median(times) * 1e3)
 
 
+def _warm_up(predictor: GGCNNPredictor, depth: np.ndarray, K: np.ndarray) -> None:
+    for _ in range(5):  # oneDNN picks its kernels on the first calls
+        predictor.predict(depth, K)
+
+
+def _predict_1_thread_ms(predictor: GGCNNPredictor, depth: np.ndarray, K: np.ndarray,
+                         frames: int) -> float:
+    """``predict`` on one thread: no OpenMP workers to wake, which matters when other
+    processes (the simulator, other jobs) share the cores."""
+    torch.set_num_threads(1)
+    predictor.predict(depth, K)
+    try:
+        return _median_ms(lambda: predictor.predict(depth, K), frames)
+    finally:
+        torch.set_num_threads(THREADS)
+
+
 def run(repeats: int) -> dict[str, float]:
     """Median per-frame milliseconds over ``repeats`` x 20 frames."""
     torch.set_num_threads(THREADS)
@@ -53,8 +70,7 @@ def run(repeats: int) -> dict[str, float]:
     net = GGCNN().eval()
     predictor = GGCNNPredictor.from_network(net, crop_size=300, out_size=300)
     frames = repeats * FRAMES_PER_REPEAT
-    for _ in range(5):  # warm-up: oneDNN picks its kernels on the first calls
-        predictor.predict(depth, K)
+    _warm_up(predictor, depth, K)
 
     pre = predictor.preprocess(depth)
     raw = predictor.forward(pre.depth_m)
@@ -85,20 +101,11 @@ def run(repeats: int) -> dict[str, float]:
                                                      max(frames // 4, 3)),
         "threads": float(torch.get_num_threads()),
     }
-    # One thread for comparison: it has no OpenMP workers to wake, which matters when
-    # other processes (the simulator, other jobs) share the cores.
-    torch.set_num_threads(1)
-    predictor.predict(depth, K)
-    figures["predict_1_thread_ms"] = _median_ms(lambda: predictor.predict(depth, K), frames)
-    torch.set_num_threads(THREADS)
+    figures["predict_1_thread_ms"] = _predict_1_thread_ms(predictor, depth, K, frames)
 
     second = GGCNNPredictor.from_network(GGCNN2().eval(), crop_size=300, out_size=300)
-    for _ in range(5):
-        second.predict(depth, K)
+    _warm_up(second, depth, K)
     figures["ggcnn2_predict_ms"] = _median_ms(lambda: second.predict(depth, K), frames)
     figures["ggcnn2_forward_ms"] = _median_ms(lambda: second.forward(pre.depth_m), frames)
-    torch.set_num_threads(1)
-    second.predict(depth, K)
-    figures["ggcnn2_predict_1_thread_ms"] = _median_ms(lambda: second.predict(depth, K), frames)
-    torch.set_num_threads(THREADS)
+    figures["ggcnn2_predict_1_thread_ms"] = _predict_1_thread_ms(second, depth, K, frames)
     return figures
