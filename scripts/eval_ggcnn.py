@@ -11,7 +11,9 @@
 - ``val``: that subset; ``held_out``: both; ``all``: every shard in ``--data-dir``
   (for weights trained elsewhere, such as the authors').
 
-Prints one JSON object. ``--write-card`` records the ``test`` figures in the checkpoint's
+Prints one JSON object. ``--breakdown`` adds why the top grasps miss (``classify_grasp``:
+poor overlap, wrong angle, or off every label), the top-5 accuracy, and the accuracy per
+camera-height band. ``--write-card`` records the ``test`` figures in the checkpoint's
 card (what ``scripts/train_ggcnn.py`` does at the end of a run).
 """
 
@@ -27,7 +29,7 @@ import numpy as np
 import torch
 
 from mvp_tasks.perception.dataset import GraspShardDataset, list_shards
-from mvp_tasks.perception.training import held_out_metrics, validation_split
+from mvp_tasks.perception.training import held_out_metrics, miss_breakdown, validation_split
 from mvp_tasks.perception.weights import card_path, default_weights_path, load_weights, save_weights
 
 IMAGES = ("test", "val", "held_out", "all")
@@ -41,6 +43,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--images", default="test", choices=IMAGES)
     parser.add_argument("--batch-size", type=int, default=8)
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--breakdown", action="store_true",
+                        help="also say why the top grasps miss, the top-5 accuracy and the accuracy per camera height")
     parser.add_argument("--write-card", action="store_true",
                         help="record the test figures in the checkpoint's card (.pt only)")
     args = parser.parse_args(argv)
@@ -76,6 +80,8 @@ def main(argv: list[str] | None = None) -> int:
     metrics = held_out_metrics(net, data, indices, args.batch_size, prefix=args.images)
     result = {"weights": args.weights, "network": card.network, "images": args.images,
               "shards": len(paths), "images_evaluated": int(len(indices)), **metrics}
+    if args.breakdown:
+        result["breakdown"] = breakdown(net, data, paths, indices, args.batch_size)
     print(json.dumps(result, indent=2))
     if args.write_card:
         path = Path(args.weights)
@@ -84,6 +90,24 @@ def main(argv: list[str] | None = None) -> int:
         save_weights(net, path, replace(card, metrics={**card.metrics, **metrics}))
         print(f"wrote {card_path(path)}", file=sys.stderr)
     return 0
+
+
+def breakdown(net, data: GraspShardDataset, paths: list[Path], indices: np.ndarray, batch_size: int,
+              band_m: float = 0.05) -> dict:
+    """``miss_breakdown`` of the images, plus the IoU-accuracy per ``band_m`` band of camera
+    height where the shards record it (``camera_height_m``, scripts/make_grasp_dataset.py)."""
+    report = miss_breakdown(net, data, indices, batch_size)
+    images, outcomes = report.pop("images"), report.pop("per_image")
+    arrays = [np.load(p) for p in paths]
+    if all("camera_height_m" in a.files for a in arrays):
+        heights = np.concatenate([a["camera_height_m"] for a in arrays])[images]
+        hit = np.array([o == "hit" for o in outcomes])
+        band = np.floor(heights / band_m + 1e-9).astype(int)
+        report["iou_accuracy_by_camera_height_m"] = {
+            f"{b * band_m:.2f}-{(b + 1) * band_m:.2f}": {"iou_accuracy": float(hit[band == b].mean()),
+                                                       "images": int((band == b).sum())}
+            for b in sorted(set(band.tolist()))}
+    return report
 
 
 if __name__ == "__main__":

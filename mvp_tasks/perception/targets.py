@@ -179,6 +179,31 @@ def grasp_matches(predicted: GraspRect, labels: Sequence[GraspRect], iou_thresho
                and rect_iou(predicted, g) > iou_threshold for g in labels)
 
 
+#: What became of an image's top grasp (:func:`classify_grasp`), in the order they are tested.
+GRASP_OUTCOMES = ("hit", "poor_overlap", "wrong_angle", "off_label")
+
+
+def classify_grasp(predicted: GraspRect, labels: Sequence[GraspRect], iou_threshold: float = 0.25,
+                   angle_threshold_rad: float = np.pi / 6.0) -> str:
+    """Why a predicted grasp does or does not match (one of :data:`GRASP_OUTCOMES`).
+
+    ``hit``: it matches (:func:`grasp_matches`); ``poor_overlap``: some overlapping label
+    (IoU > 0) has the right angle, but none overlaps by more than the threshold (the centre
+    or the width is off); ``wrong_angle``: it overlaps labels, none within the angle
+    threshold; ``off_label``: it overlaps no label at all (the network calls graspable what
+    the labels do not).
+    """
+    overlaps = [(rect_iou(predicted, g), angle_difference_rad(predicted.angle_rad, g.angle_rad)
+                 <= angle_threshold_rad) for g in labels]
+    if any(iou > iou_threshold and angle_ok for iou, angle_ok in overlaps):
+        return "hit"
+    if any(iou > 0.0 and angle_ok for iou, angle_ok in overlaps):
+        return "poor_overlap"
+    if any(iou > 0.0 for iou, _ in overlaps):
+        return "wrong_angle"
+    return "off_label"
+
+
 def detect_grasps(quality: np.ndarray, angle_rad: np.ndarray, width_px: np.ndarray,
                   num_peaks: int = 1, min_distance_px: int = 20, threshold: float = 0.2,
                   length_ratio: float = 0.5) -> list[GraspRect]:

@@ -24,7 +24,13 @@ from mvp_tasks.perception.dataset import GraspShardDataset, list_shards, split_s
 from mvp_tasks.perception.networks import NETWORKS, OUTPUT_CHANNELS, build_network
 from mvp_tasks.perception.preprocessing import invalid_mask, postprocess
 from mvp_tasks.perception.runtime import retain_freed_memory
-from mvp_tasks.perception.targets import detect_grasps, grasp_matches
+from mvp_tasks.perception.targets import (
+    GRASP_OUTCOMES,
+    GraspRect,
+    classify_grasp,
+    detect_grasps,
+    grasp_matches,
+)
 from mvp_tasks.perception.weights import WeightCard, save_weights
 
 log = logging.getLogger(__name__)
@@ -35,7 +41,7 @@ log = logging.getLogger(__name__)
 LR_SCHEDULES = ("constant", "cosine")
 
 
-def learning_rate(config: "TrainConfig", step: int, total_steps: int) -> float:
+def learning_rate(config: TrainConfig, step: int, total_steps: int) -> float:
     """The learning rate of optimiser step ``step`` (0-based) of ``total_steps``."""
     if config.lr_schedule == "constant":
         return config.lr
@@ -70,7 +76,7 @@ def scale_to_data(net: torch.nn.Module, x: torch.Tensor, head_spread: float = 0.
     with torch.no_grad():
         for layer in hidden_layers(net) + heads:
             spread = []
-            handle = layer.register_forward_hook(lambda _m, _i, out: spread.append(float(out.std())))
+            handle = layer.register_forward_hook(lambda _m, _i, out, seen=spread: seen.append(float(out.std())))
             try:
                 net(x)
             finally:
@@ -173,6 +179,28 @@ def _epoch_indices(n: int, count: int, rng: np.random.Generator) -> np.ndarray:
     return np.concatenate([rng.permutation(n) for _ in range(passes)])[:count]
 
 
+def _forward_batches(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray, batch_size: int):
+    """Yield (image indices, raw outputs (B, 4, S, S) tensor, targets tensor) on unaugmented
+    images ``indices``, with ``net`` in eval mode and no gradients; training mode after."""
+    net.eval()
+    try:
+        with torch.inference_mode():
+            for start in range(0, len(indices), batch_size):
+                batch = [int(i) for i in indices[start:start + batch_size]]
+                items = [data[i] for i in batch]
+                x = torch.stack([it[0] for it in items]).contiguous(memory_format=torch.channels_last)
+                yield batch, net(x), torch.stack([it[1] for it in items])
+    finally:
+        net.train()
+
+
+def top_grasps(raw: np.ndarray, data: GraspShardDataset, index: int, num_peaks: int = 1) -> list[GraspRect]:
+    """The best ``num_peaks`` grasps of image ``index`` from its raw outputs (4, S, S), after
+    GG-CNN's post-processing, best first."""
+    maps = postprocess(raw, invalid_mask(data.depth_m[index]), width_scale_px=data.width_scale_px)
+    return detect_grasps(maps.quality, maps.angle_rad, maps.width_px, num_peaks=num_peaks)
+
+
 def evaluate(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray,
              batch_size: int) -> tuple[float, float, int]:
     """(mean loss, IoU-accuracy, images scored) on unaugmented images ``indices``.
@@ -180,29 +208,46 @@ def evaluate(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray,
     The accuracy counts images with at least one label; the top grasp after GG-CNN's
     post-processing must match one of them (IoU > 0.25, angle within 30 degrees).
     """
-    net.eval()
     losses, hits, scored = [], 0, 0
-    with torch.inference_mode():
-        for start in range(0, len(indices), batch_size):
-            batch = indices[start:start + batch_size]
-            items = [data[int(i)] for i in batch]
-            x = torch.stack([it[0] for it in items]).contiguous(memory_format=torch.channels_last)
-            y = torch.stack([it[1] for it in items])
-            out = net(x)
-            losses.append(float(sum(loss_terms(out, y).values())) * len(batch))
-            raw = out.contiguous().numpy()
-            for k, i in enumerate(batch):
-                labels = data.labels(int(i))
-                if not labels:
-                    continue
-                maps = postprocess(raw[k], invalid_mask(data.depth_m[int(i)]),
-                                   width_scale_px=data.width_scale_px)
-                found = detect_grasps(maps.quality, maps.angle_rad, maps.width_px)
-                hits += bool(found) and grasp_matches(found[0], labels)
-                scored += 1
-    net.train()
+    for batch, out, y in _forward_batches(net, data, indices, batch_size):
+        losses.append(float(sum(loss_terms(out, y).values())) * len(batch))
+        raw = out.contiguous().numpy()
+        for k, i in enumerate(batch):
+            labels = data.labels(i)
+            if not labels:
+                continue
+            found = top_grasps(raw[k], data, i)
+            hits += bool(found) and grasp_matches(found[0], labels)
+            scored += 1
     loss = sum(losses) / max(len(indices), 1)
     return loss, (hits / scored if scored else float("nan")), scored
+
+
+def miss_breakdown(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray, batch_size: int,
+                   num_peaks: int = 5) -> dict:
+    """Why the top grasps miss, on the labelled images among ``indices``.
+
+    Returns ``outcomes`` (:data:`~mvp_tasks.perception.targets.GRASP_OUTCOMES` -> count;
+    ``no_grasp`` for images with no peak over the threshold), ``top_k_accuracy`` (some of the
+    best ``num_peaks`` grasps matches), ``images`` (the labelled image indices) and
+    ``per_image`` (the top grasp's outcome of each). ``outcomes["hit"] / len(images)`` is
+    :func:`evaluate`'s IoU-accuracy.
+    """
+    per_image, images, top_k_hits = [], [], 0
+    for batch, out, _ in _forward_batches(net, data, indices, batch_size):
+        raw = out.contiguous().numpy()
+        for k, i in enumerate(batch):
+            labels = data.labels(i)
+            if not labels:
+                continue
+            found = top_grasps(raw[k], data, i, num_peaks)
+            per_image.append(classify_grasp(found[0], labels) if found else "no_grasp")
+            top_k_hits += any(grasp_matches(g, labels) for g in found)
+            images.append(i)
+    counts = {name: per_image.count(name) for name in (*GRASP_OUTCOMES, "no_grasp")}
+    return {"outcomes": counts, "top_k": num_peaks,
+            "top_k_accuracy": top_k_hits / len(images) if images else float("nan"),
+            "images": images, "per_image": per_image}
 
 
 def _card(config: TrainConfig, train: GraspShardDataset, val: GraspShardDataset,

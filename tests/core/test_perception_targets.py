@@ -6,8 +6,10 @@ import numpy as np
 import pytest
 
 from mvp_tasks.perception.targets import (
+    GRASP_OUTCOMES,
     GraspRect,
     angle_difference_rad,
+    classify_grasp,
     detect_grasps,
     draw_targets,
     finger_axis,
@@ -90,6 +92,21 @@ def test_grasp_matches_needs_both_iou_and_angle():
     assert not grasp_matches(GraspRect(50, 90, np.deg2rad(10), 40, 20), [label])  # no overlap
     assert grasp_matches(GraspRect(50, 50, np.deg2rad(175), 40, 20), [label])  # 15 degrees mod pi
     assert not grasp_matches(label, [])
+
+
+def test_classify_grasp_says_why_a_grasp_misses():
+    label = GraspRect(50, 50, np.deg2rad(10), 40, 20)
+    assert classify_grasp(GraspRect(52, 50, np.deg2rad(35), 40, 20), [label]) == "hit"
+    # right angle, but shifted along the finger axis: overlapping, IoU ~0.2 (<= 0.25)
+    shifted = GraspRect(50 - 27 * np.sin(np.deg2rad(10)), 50 + 27 * np.cos(np.deg2rad(10)), np.deg2rad(10), 40, 20)
+    assert 0.0 < rect_iou(shifted, label) <= 0.25
+    assert classify_grasp(shifted, [label]) == "poor_overlap"
+    assert classify_grasp(GraspRect(50, 50, np.deg2rad(80), 40, 20), [label]) == "wrong_angle"
+    assert classify_grasp(GraspRect(50, 95, np.deg2rad(10), 40, 20), [label]) == "off_label"
+    assert classify_grasp(label, []) == "off_label"
+    # the best label decides: a wrong-angle label does not hide a matching one
+    assert classify_grasp(label, [GraspRect(50, 50, np.deg2rad(90), 40, 20), label]) == "hit"
+    assert set(GRASP_OUTCOMES) == {"hit", "poor_overlap", "wrong_angle", "off_label"}
 
 
 def test_detect_grasps_returns_the_quality_peaks():

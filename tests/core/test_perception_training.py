@@ -126,8 +126,14 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
     assert figures["test_images_scored"] == 1 and figures["images_evaluated"] == 1
     assert figures["test_iou_accuracy"] == card["metrics"]["test_iou_accuracy"]
     assert figures["test_loss"] == pytest.approx(card["metrics"]["test_loss"], rel=1e-6)
-    done = subprocess.run(evaluate + ["--images=all"], capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0 and json.loads(done.stdout)["all_images_scored"] == 9
+    done = subprocess.run(evaluate + ["--images=all", "--breakdown"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    figures = json.loads(done.stdout)
+    assert figures["all_images_scored"] == 9
+    outcomes = figures["breakdown"]["outcomes"]  # every labelled image once; hits = the accuracy
+    assert sum(outcomes.values()) == 9
+    assert outcomes["hit"] / 9 == pytest.approx(figures["all_iou_accuracy"])
+    assert figures["breakdown"]["top_k_accuracy"] >= figures["all_iou_accuracy"]
     done = subprocess.run(evaluate + ["--images=val", "--write-card"], capture_output=True,
                           text=True, timeout=300)
     assert done.returncode == 2 and "--write-card records test figures" in done.stderr

@@ -66,3 +66,23 @@ def test_same_seed_same_shards(two_runs):
     first, second = _arrays(a), _arrays(b)
     for key in ("depth_m", "grasps", "pile_seed", "camera_height_m", "metadata_json"):
         np.testing.assert_array_equal(first[key], second[key], err_msg=key)
+
+
+def test_eval_breakdown_bands_accuracy_by_camera_height(two_runs):
+    import eval_ggcnn
+
+    a, _, _ = two_runs
+    from mvp_tasks.perception.weights import default_weights_path, load_weights
+
+    net, _ = load_weights(default_weights_path())
+    paths = list_shards(a)
+    data = GraspShardDataset(paths)
+    report = eval_ggcnn.breakdown(net, data, paths, np.arange(len(data)), batch_size=2, band_m=0.05)
+    bands = report["iou_accuracy_by_camera_height_m"]
+    labelled = sum(report["outcomes"].values())
+    assert sum(b["images"] for b in bands.values()) == labelled >= 1
+    heights = _arrays(a)["camera_height_m"]
+    for name in bands:  # each band holds the heights it names
+        lo, hi = (float(v) for v in name.split("-"))
+        assert any(lo <= h < hi for h in heights)
+        assert 0.0 <= bands[name]["iou_accuracy"] <= 1.0
