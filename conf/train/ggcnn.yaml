@@ -18,7 +18,8 @@ max_val_images: 200           # seeded subset scored per epoch; null: all
 augment: true                 # random exact 90-degree rotations and flips
 num_threads: 2
 init: data                    # data: rescale hidden layers to unit spread on a training batch (LSUV); glorot: Keras default
-time_limit_min: null           # stop after the first epoch ending past this (minutes); null: run all epochs
+time_limit_min: null          # stop after the first epoch ending past this (minutes); null: run all epochs
+init_from: null               # a .pt checkpoint of the same network to go on training from (same data_dir, seed, val_fraction)
 
 hydra:
   run:

@@ -31,7 +31,7 @@ from mvp_tasks.perception.targets import (
     detect_grasps,
     grasp_matches,
 )
-from mvp_tasks.perception.weights import WeightCard, save_weights
+from mvp_tasks.perception.weights import WeightCard, load_weights, save_weights
 
 log = logging.getLogger(__name__)
 
@@ -102,7 +102,9 @@ class TrainConfig:
     ``lr_schedule``: see :data:`LR_SCHEDULES` (a time limit cuts a cosine schedule short).
     ``time_limit_min``: stop after the first epoch that ends past this many minutes.
     ``output``: where the best checkpoint (.pt, with its .json card) goes; per-epoch
-    checkpoints and ``metrics.jsonl`` go to ``run_dir``.
+    checkpoints and ``metrics.jsonl`` go to ``run_dir``. ``init_from``: a checkpoint (.pt
+    with its card) of the same network to go on training from, instead of ``init``; the run's
+    held-out shards must be held out from its training too (:func:`check_continuation`).
     """
 
     data_dir: str
@@ -122,6 +124,7 @@ class TrainConfig:
     num_threads: int | None = 2
     init: str = "data"
     time_limit_min: float | None = None
+    init_from: str | None = None
 
     def __post_init__(self) -> None:
         if self.network not in NETWORKS:
@@ -141,6 +144,9 @@ class TrainConfig:
             raise ValueError(f"lr_schedule must be one of {list(LR_SCHEDULES)}, got {self.lr_schedule!r}")
         if not self.lr > 0:
             raise ValueError(f"lr must be > 0, got {self.lr!r}")
+        if self.init_from is not None and Path(self.init_from).suffix != ".pt":
+            raise ValueError(f"init_from must be a .pt checkpoint (with its .json card) or None, "
+                             f"got {self.init_from!r}")
         if not Path(self.output).suffix == ".pt":
             raise ValueError(f"output must be a .pt path, got {self.output!r}")
 
@@ -290,7 +296,13 @@ def train(config: TrainConfig) -> dict:
              len(val_paths), len(val_idx), len(test_idx))
 
     net = build_network(config.network).to(memory_format=torch.channels_last)
-    if config.init == "data":
+    if config.init_from is not None:
+        parent, parent_card = load_weights(config.init_from)
+        check_continuation(config, parent_card, [Path(p).name for p in val_paths])
+        net.load_state_dict(parent.state_dict())
+        log.info("going on from %s (epoch %s of its run)", config.init_from,
+                 parent_card.metrics.get("epoch"))
+    elif config.init == "data":
         first = _epoch_indices(len(train_data), 4 * config.batch_size, np.random.default_rng(config.seed))
         x0 = torch.stack([train_data[int(i)][0] for i in first]).contiguous(memory_format=torch.channels_last)
         log.info("data-dependent init: hidden layers divided by %s",
@@ -355,6 +367,20 @@ def train(config: TrainConfig) -> dict:
         save_weights(net, config.output, replace(best["card"], metrics=metrics))
         best["metrics"] = metrics
     return {"output": str(config.output), "metrics_jsonl": str(metrics_path), **best["metrics"]}
+
+
+def check_continuation(config: TrainConfig, parent: WeightCard, held_out: list[str]) -> None:
+    """ValueError unless ``parent`` (the card of ``init_from``) is ``config.network`` and
+    trained on none of the shards this run holds out (else its test figures would be seen
+    data)."""
+    if parent.network != config.network:
+        raise ValueError(f"init_from: {config.init_from} is a {parent.network!r} checkpoint, but "
+                         f"network={config.network!r}")
+    seen = sorted(set(parent.data.get("train_shards", [])) & set(held_out))
+    if seen:
+        raise ValueError(f"init_from: {config.init_from} was trained on {len(seen)} of this run's "
+                         f"held-out shards (e.g. {seen[0]}); use the same data_dir, seed and "
+                         f"val_fraction as its run")
 
 
 def validation_split(n: int, max_val_images: int | None, rng: np.random.Generator

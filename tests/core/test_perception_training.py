@@ -186,3 +186,46 @@ def test_training_is_reproducible_from_its_seed(tmp_path):
         outputs.append(torch.load(tmp_path / run / "checkpoints" / "epoch_002.pt", weights_only=True))
     a, b = outputs
     assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
+
+
+def test_init_from_goes_on_from_the_checkpoint_and_keeps_held_out_shards_held_out(tmp_path):
+    torch = pytest.importorskip("torch")
+    from mvp_tasks.perception.dataset import list_shards, split_shards
+
+    data = tmp_path / "shards"
+    _write_shards(data)
+    common = [f"data_dir={data}", "epochs=1", "batch_size=2", "batches_per_epoch=2",
+              "val_fraction=0.34", "num_threads=1"]
+
+    def train(run: str, *extra: str) -> subprocess.CompletedProcess:
+        cmd = [sys.executable, str(REPO / "scripts" / "train_ggcnn.py"), *common,
+               f"output={tmp_path / run / 'best.pt'}", f"hydra.run.dir={tmp_path / run}", *extra]
+        return subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+
+    assert train("parent").returncode == 0
+    parent = tmp_path / "parent" / "best.pt"
+    done = train("child", f"init_from={parent}", "lr=1e-12")  # a step too small to move anything
+    assert done.returncode == 0, done.stderr[-3000:]
+    before = torch.load(parent, weights_only=True)
+    after = torch.load(tmp_path / "child" / "checkpoints" / "epoch_001.pt", weights_only=True)
+    assert all(torch.allclose(before[k], after[k], atol=1e-6) for k in before)
+    card = json.loads((tmp_path / "child" / "best.json").read_text())
+    assert card["training"]["init_from"] == str(parent)
+
+    # a seed that holds out another shard would test the parent on what it was trained on
+    held = split_shards(list_shards(data), 0.34, 0)[1]
+    seed = next(s for s in range(1, 50) if split_shards(list_shards(data), 0.34, s)[1] != held)
+    done = train("leaky", f"init_from={parent}", f"seed={seed}")
+    assert done.returncode != 0 and "was trained on 1 of this run's held-out shards" in done.stderr
+
+
+def test_check_continuation_names_a_network_mismatch():
+    from mvp_tasks.perception.training import check_continuation
+    from mvp_tasks.perception.weights import WeightCard
+
+    config = TrainConfig(data_dir="d", output="o.pt", run_dir="r", network="ggcnn", init_from="p.pt")
+    with pytest.raises(ValueError, match="p.pt is a 'ggcnn2' checkpoint, but network='ggcnn'"):
+        check_continuation(config, WeightCard(network="ggcnn2"), ["a.npz"])
+    check_continuation(config, WeightCard(network="ggcnn", data={"train_shards": ["b.npz"]}), ["a.npz"])
+    with pytest.raises(ValueError, match="init_from must be a .pt checkpoint"):
+        TrainConfig(data_dir="d", output="o.pt", run_dir="r", init_from="x.hdf5")
