@@ -7,3 +7,4 @@ window_m: 0.1             # horizontal share = distance to the grasp / window_m 
 min_descent_share: 0.3
 control_period_s: 0.1
 speed_mps: 0.1
+views: all               # all: observe every step (the baseline); first: only at the start (an ablation)

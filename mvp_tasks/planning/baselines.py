@@ -75,9 +75,15 @@ class NoExplorationPolicy(ObservesEveryStep):
 
     The horizontal part is (best grasp xy - camera xy) / ``window_m``, its norm capped at
     sqrt(1 - min_descent_share^2); the vertical part descends and fills |v| = 1. With no grasp
-    yet, or right above it, straight down. Observes at every step; stops within half a step
+    yet, or right above it, straight down. Stops within half a step
     (``speed_mps * control_period_s / 2``) above ``z_min_m``.
+
+    ``views``: ``"all"`` observes at every step (the baseline); ``"first"`` only at the start,
+    an ablation that reaches like the baseline but grasps from the single view's map, which
+    separates what fusing views does from what ending the reach low does.
     """
+
+    VIEWS = ("all", "first")
 
     def __init__(
         self,
@@ -87,8 +93,12 @@ class NoExplorationPolicy(ObservesEveryStep):
         min_descent_share: float = 0.3,
         control_period_s: float = 0.1,
         speed_mps: float = 0.1,
+        views: str = "all",
     ) -> None:
         self.z_max_m, self.z_min_m = check_heights("NoExplorationPolicy", z_max_m, z_min_m)
+        if views not in self.VIEWS:
+            raise ValueError(f"NoExplorationPolicy.views must be one of {list(self.VIEWS)}, got {views!r}")
+        self.views = views
         self.window_m = check_positive("NoExplorationPolicy.window_m", window_m)
         self.min_descent_share = check_fraction(
             "NoExplorationPolicy.min_descent_share", min_descent_share
@@ -98,6 +108,13 @@ class NoExplorationPolicy(ObservesEveryStep):
         self._max_horizontal = math.sqrt(1.0 - self.min_descent_share**2)
         self._stop_tolerance_m = 0.5 * self.speed_mps * self.control_period_s
         self._viewpoints = 0
+
+    def wants_observation(self, camera_xyz: np.ndarray) -> bool:
+        """At every step, or (``views="first"``) at the first one only."""
+        if self.views == "first" and self._viewpoints:
+            as_xyz("NoExplorationPolicy.wants_observation: camera_xyz", camera_xyz)
+            return False
+        return super().wants_observation(camera_xyz)
 
     def command(self, grid, camera_xyz: np.ndarray) -> np.ndarray | None:
         """Unit velocity (3,) toward the best grasp, descending; None at ``z_min_m``."""

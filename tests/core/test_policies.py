@@ -304,6 +304,21 @@ def test_no_exploration_descends_toward_the_best_grasp():
     assert far[2] == pytest.approx(-0.3) and far[0] > 0
 
 
+def test_no_exploration_with_views_first_observes_only_at_the_start():
+    policy = NoExplorationPolicy(views="first")
+    policy.reset(START)
+    assert policy.wants_observation(START) is True
+    assert [policy.wants_observation(START - [0, 0, 0.01 * k]) for k in range(1, 5)] == [False] * 4
+    assert policy.viewpoints == 1
+    policy.reset(START)  # a new attempt observes again
+    assert policy.wants_observation(START) is True
+    everything = NoExplorationPolicy()
+    everything.reset(START)
+    assert all(everything.wants_observation(START) for _ in range(3)) and everything.viewpoints == 3
+    with pytest.raises(ValueError, match=r"views must be one of \['all', 'first'\], got 'last'"):
+        NoExplorationPolicy(views="last")
+
+
 def _observe_grid_cell(grid, xy, quality, times=50):
     pts = np.tile([[xy[0], xy[1], 0.02]], (times, 1))
     grid.add_observation(pts, np.full(times, quality), np.zeros(times), np.full(times, 0.03))
