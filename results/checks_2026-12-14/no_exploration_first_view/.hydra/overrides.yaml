@@ -1,0 +1,4 @@
+- controller=no_exploration
+- controller.views=first
+- sensor=d435_crop
+- experiment.piles=6
