@@ -29,7 +29,12 @@ import numpy as np
 import torch
 
 from mvp_tasks.perception.dataset import GraspShardDataset, list_shards
-from mvp_tasks.perception.training import held_out_metrics, miss_breakdown, validation_split
+from mvp_tasks.perception.training import (
+    card_metrics,
+    held_out_metrics,
+    miss_breakdown,
+    validation_split,
+)
 from mvp_tasks.perception.weights import card_path, default_weights_path, load_weights, save_weights
 
 IMAGES = ("test", "val", "held_out", "all")
@@ -77,11 +82,17 @@ def main(argv: list[str] | None = None) -> int:
                    "held_out": np.arange(len(data))}[args.images]
     if not len(indices):
         parser.error(f"--images {args.images}: no images (the training scored every held-out one)")
-    metrics = held_out_metrics(net, data, indices, args.batch_size, prefix=args.images)
+    if args.breakdown:  # one forward pass gives both the figures and the breakdown
+        report = breakdown(net, data, paths, indices, args.batch_size)
+        scored = sum(report["outcomes"].values())
+        accuracy = report["outcomes"]["hit"] / scored if scored else float("nan")
+        metrics = card_metrics(args.images, report.pop("loss"), accuracy, scored)
+    else:
+        metrics = held_out_metrics(net, data, indices, args.batch_size, prefix=args.images)
     result = {"weights": args.weights, "network": card.network, "images": args.images,
               "shards": len(paths), "images_evaluated": int(len(indices)), **metrics}
     if args.breakdown:
-        result["breakdown"] = breakdown(net, data, paths, indices, args.batch_size)
+        result["breakdown"] = report
     print(json.dumps(result, indent=2))
     if args.write_card:
         path = Path(args.weights)

@@ -207,6 +207,21 @@ def top_grasps(raw: np.ndarray, data: GraspShardDataset, index: int, num_peaks: 
     return detect_grasps(maps.quality, maps.angle_rad, maps.width_px, num_peaks=num_peaks)
 
 
+def _score(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray, batch_size: int,
+           num_peaks: int = 1) -> tuple[float, list[tuple[list[GraspRect], list[GraspRect]]]]:
+    """(mean loss over ``indices``, (labels, best ``num_peaks`` grasps) of each labelled image)
+    in one forward pass."""
+    losses, scored = [], []
+    for batch, out, y in _forward_batches(net, data, indices, batch_size):
+        losses.append(float(sum(loss_terms(out, y).values())) * len(batch))
+        raw = out.contiguous().numpy()
+        for k, i in enumerate(batch):
+            labels = data.labels(i)
+            if labels:
+                scored.append((labels, top_grasps(raw[k], data, i, num_peaks)))
+    return sum(losses) / max(len(indices), 1), scored
+
+
 def evaluate(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray,
              batch_size: int) -> tuple[float, float, int]:
     """(mean loss, IoU-accuracy, images scored) on unaugmented images ``indices``.
@@ -214,44 +229,28 @@ def evaluate(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray,
     The accuracy counts images with at least one label; the top grasp after GG-CNN's
     post-processing must match one of them (IoU > 0.25, angle within 30 degrees).
     """
-    losses, hits, scored = [], 0, 0
-    for batch, out, y in _forward_batches(net, data, indices, batch_size):
-        losses.append(float(sum(loss_terms(out, y).values())) * len(batch))
-        raw = out.contiguous().numpy()
-        for k, i in enumerate(batch):
-            labels = data.labels(i)
-            if not labels:
-                continue
-            found = top_grasps(raw[k], data, i)
-            hits += bool(found) and grasp_matches(found[0], labels)
-            scored += 1
-    loss = sum(losses) / max(len(indices), 1)
-    return loss, (hits / scored if scored else float("nan")), scored
+    loss, scored = _score(net, data, indices, batch_size)
+    hits = sum(bool(found) and grasp_matches(found[0], labels) for labels, found in scored)
+    return loss, (hits / len(scored) if scored else float("nan")), len(scored)
 
 
 def miss_breakdown(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray, batch_size: int,
                    num_peaks: int = 5) -> dict:
-    """Why the top grasps miss, on the labelled images among ``indices``.
+    """Why the top grasps miss, on the labelled images among ``indices`` (one forward pass).
 
-    Returns ``outcomes`` (:data:`~mvp_tasks.perception.targets.GRASP_OUTCOMES` -> count;
-    ``no_grasp`` for images with no peak over the threshold), ``top_k_accuracy`` (some of the
-    best ``num_peaks`` grasps matches), ``images`` (the labelled image indices) and
-    ``per_image`` (the top grasp's outcome of each). ``outcomes["hit"] / len(images)`` is
-    :func:`evaluate`'s IoU-accuracy.
+    Returns ``loss`` (:func:`evaluate`'s), ``outcomes``
+    (:data:`~mvp_tasks.perception.targets.GRASP_OUTCOMES` -> count; ``no_grasp`` for images
+    with no peak over the threshold), ``top_k_accuracy`` (some of the best ``num_peaks``
+    grasps matches), ``images`` (the labelled image indices) and ``per_image`` (the top
+    grasp's outcome of each). ``outcomes["hit"] / len(images)`` is :func:`evaluate`'s
+    IoU-accuracy.
     """
-    per_image, images, top_k_hits = [], [], 0
-    for batch, out, _ in _forward_batches(net, data, indices, batch_size):
-        raw = out.contiguous().numpy()
-        for k, i in enumerate(batch):
-            labels = data.labels(i)
-            if not labels:
-                continue
-            found = top_grasps(raw[k], data, i, num_peaks)
-            per_image.append(classify_grasp(found[0], labels) if found else "no_grasp")
-            top_k_hits += any(grasp_matches(g, labels) for g in found)
-            images.append(i)
+    images = [int(i) for i in indices if data.labels(int(i))]
+    loss, scored = _score(net, data, indices, batch_size, num_peaks)
+    per_image = [classify_grasp(found[0], labels) if found else "no_grasp" for labels, found in scored]
+    top_k_hits = sum(any(grasp_matches(g, labels) for g in found) for labels, found in scored)
     counts = {name: per_image.count(name) for name in (*GRASP_OUTCOMES, "no_grasp")}
-    return {"outcomes": counts, "top_k": num_peaks,
+    return {"loss": loss, "outcomes": counts, "top_k": num_peaks,
             "top_k_accuracy": top_k_hits / len(images) if images else float("nan"),
             "images": images, "per_image": per_image}
 
@@ -400,5 +399,9 @@ def held_out_metrics(net: torch.nn.Module, data: GraspShardDataset, indices: np.
                      batch_size: int, prefix: str = "test") -> dict:
     """Card metrics of ``net`` on images ``indices``: ``<prefix>_loss``, ``_iou_accuracy``,
     ``_images_scored`` (the labelled ones)."""
-    loss, acc, scored = evaluate(net, data, indices, batch_size)
-    return {f"{prefix}_loss": loss, f"{prefix}_iou_accuracy": acc, f"{prefix}_images_scored": scored}
+    return card_metrics(prefix, *evaluate(net, data, indices, batch_size))
+
+
+def card_metrics(prefix: str, loss: float, accuracy: float, scored: int) -> dict:
+    """``{<prefix>_loss, <prefix>_iou_accuracy, <prefix>_images_scored}``."""
+    return {f"{prefix}_loss": loss, f"{prefix}_iou_accuracy": accuracy, f"{prefix}_images_scored": scored}

@@ -132,7 +132,12 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
     assert figures["all_images_scored"] == 9
     outcomes = figures["breakdown"]["outcomes"]  # every labelled image once; hits = the accuracy
     assert sum(outcomes.values()) == 9
-    assert outcomes["hit"] / 9 == pytest.approx(figures["all_iou_accuracy"])
+    plain = subprocess.run(evaluate + ["--images=all"], capture_output=True, text=True, timeout=300)
+    assert plain.returncode == 0, plain.stderr[-3000:]
+    plain = json.loads(plain.stdout)  # the one-pass breakdown gives evaluate's figures
+    assert outcomes["hit"] / 9 == pytest.approx(plain["all_iou_accuracy"])
+    assert figures["all_iou_accuracy"] == pytest.approx(plain["all_iou_accuracy"])
+    assert figures["all_loss"] == pytest.approx(plain["all_loss"], rel=1e-6)
     assert figures["breakdown"]["top_k_accuracy"] >= figures["all_iou_accuracy"]
     done = subprocess.run(evaluate + ["--images=val", "--write-card"], capture_output=True,
                           text=True, timeout=300)
