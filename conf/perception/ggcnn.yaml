@@ -3,7 +3,7 @@
 # a .pt path needs its .json card beside it; a .hdf5 path loads the authors' Keras GG-CNN.
 _target_: mvp_tasks.perception.ggcnn.GGCNNPredictor
 weights: null
-network: null                 # null: the weights' own (shipped default: ggcnn2) | ggcnn2 | ggcnn (both ship a checkpoint)
+network: null                 # null: the weights' own (shipped default: resunet) | resunet | ggcnn2 | ggcnn (each ships a checkpoint)
 crop_size: 300                # centre square of the depth image, pixels
 out_size: 300                 # network input, pixels (must match the weights' card)
 num_threads: null             # torch CPU threads (process-wide); null leaves torch's default

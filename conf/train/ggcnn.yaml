@@ -1,11 +1,11 @@
 # scripts/train_ggcnn.py: GG-CNN on a folder of grasp shards (scripts/make_grasp_dataset.py).
 # Schema: mvp_tasks.perception.training.TrainConfig. Default cost: 20 epochs x 100 batches
-# x 8 images = 16k training images, about 50 s per epoch for ggcnn2 on 2 CPU cores.
-#   python scripts/train_ggcnn.py data_dir=data/grasps output=mvp_tasks/perception/weights/ggcnn2_clutter.pt
+# x 8 images = 16k training images, about 40 s per epoch for resunet (50 s for ggcnn2) on 2 CPU cores.
+#   python scripts/train_ggcnn.py data_dir=data/grasps output=mvp_tasks/perception/weights/resunet_clutter.pt
 data_dir: ???                 # folder of *.npz shards; validation holds out whole shards (scenes)
 output: ${hydra:runtime.output_dir}/ggcnn_best.pt   # best checkpoint (+ .json card beside it)
 run_dir: ${hydra:runtime.output_dir}                # per-epoch checkpoints, metrics.jsonl
-network: ggcnn2               # ggcnn2 | ggcnn
+network: resunet              # resunet (ours, the shipped default) | ggcnn2 | ggcnn
 seed: 0
 epochs: 20
 batch_size: 8

@@ -138,7 +138,7 @@ class GGCNNPredictor:
 
     ``weights``: None for the shipped checkpoint of ``network``
     (``mvp_tasks/perception/weights/<network>_clutter.pt``; ``network`` None: the default,
-    GG-CNN2), a ``.pt`` checkpoint with its ``.json`` card, or the authors' Keras ``.hdf5``
+    ResUNet), a ``.pt`` checkpoint with its ``.json`` card, or the authors' Keras ``.hdf5``
     (GG-CNN); with a path the network is the one its card names, and ``network``, if
     given, must agree. ``crop_size``: the centre square of
     the depth image the network sees; ``out_size``: the network input (must equal the

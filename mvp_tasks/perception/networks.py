@@ -27,6 +27,7 @@ import copy
 import torch
 import torch.nn.functional as F
 from torch import nn
+from torch.nn.utils.fusion import fuse_conv_bn_eval
 
 #: Channel order of every network's output.
 OUTPUT_CHANNELS = ("quality", "cos2phi", "sin2phi", "width")
@@ -227,8 +228,81 @@ class GGCNN2(nn.Module):
         return self.heads(self.features(x))
 
 
+class ConvBNReLU(nn.Sequential):
+    """Convolution (no bias, PyTorch's symmetric padding), batch norm, ReLU."""
+
+    def __init__(self, in_channels: int, out_channels: int, kernel_size: int = 3, stride: int = 1,
+                 dilation: int = 1, relu: bool = True) -> None:
+        layers = [nn.Conv2d(in_channels, out_channels, kernel_size, stride,
+                            padding=dilation * (kernel_size - 1) // 2, dilation=dilation, bias=False),
+                  nn.BatchNorm2d(out_channels)]
+        super().__init__(*layers, *([nn.ReLU(inplace=True)] if relu else []))
+
+
+class ResidualBlock(nn.Module):
+    """Two 3 x 3 ConvBN layers with an identity shortcut (He et al., CVPR 2016), dilated."""
+
+    def __init__(self, channels: int, dilation: int) -> None:
+        super().__init__()
+        self.body = nn.Sequential(ConvBNReLU(channels, channels, dilation=dilation),
+                                  ConvBNReLU(channels, channels, dilation=dilation, relu=False))
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return F.relu(x + self.body(x))
+
+
+class ResUNet(nn.Module):
+    """Our generative grasp network: a small residual U-Net that predicts at half resolution.
+
+    Same interface and outputs as GG-CNN (four maps per pixel), built for bins rather than
+    Cornell's single objects. Whether a grasp is free depends on neighbours up to a finger
+    length beyond an 8 cm opening (~200 px from 0.2 m), more than GG-CNN2 sees (~136 px),
+    and GG-CNN2 spends most of its 1.6 GMACs on 16-channel convolutions at full resolution.
+    Here an encoder at strides 2 / 4 / 8 ends in dilated residual blocks (dilations 1, 2,
+    4, 8: a receptive field wider than the 300 px input), a decoder adds the skips back (U-Net, Ronneberger et
+    al., MICCAI 2015; residual blocks as GR-ConvNet, Kumra et al., IROS 2020), the heads run
+    at stride 2 and their outputs are bilinearly up-sampled to the input size. Batch norm
+    trains it; :func:`inference_network` folds it into the convolutions.
+    """
+
+    size_multiple = 1
+    name = "resunet"
+
+    def __init__(self, channels: tuple[int, int, int] = (16, 32, 96),
+                 dilations: tuple[int, ...] = (1, 2, 4, 8)) -> None:
+        super().__init__()
+        c1, c2, c3 = channels
+        self.enc1 = nn.Sequential(ConvBNReLU(1, c1, 5, stride=2), ConvBNReLU(c1, c1))
+        self.enc2 = nn.Sequential(ConvBNReLU(c1, c2, stride=2), ConvBNReLU(c2, c2))
+        self.enc3 = nn.Sequential(ConvBNReLU(c2, c3, stride=2),
+                                  *(ResidualBlock(c3, d) for d in dilations))
+        self.lateral3, self.dec2 = nn.Conv2d(c3, c2, 1), ConvBNReLU(c2, c2)
+        self.lateral2, self.dec1 = nn.Conv2d(c2, c1, 1), ConvBNReLU(c1, c1)
+        self.heads = nn.Conv2d(c1, len(OUTPUT_CHANNELS), 1)
+        for m in self.modules():
+            if isinstance(m, nn.Conv2d):
+                nn.init.kaiming_uniform_(m.weight, nonlinearity="relu")
+                if m.bias is not None:
+                    nn.init.zeros_(m.bias)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        _check_input(self, x)
+        skip1 = self.enc1(x)
+        skip2 = self.enc2(skip1)
+        y = self.enc3(skip2)
+        y = self.dec2(skip2 + _upsample(self.lateral3(y), skip2))
+        y = self.dec1(skip1 + _upsample(self.lateral2(y), skip1))
+        # NCHW before up-sampling: 3x faster than channels-last here, and what callers want
+        return _upsample(self.heads(y).contiguous(), x)
+
+
+def _upsample(x: torch.Tensor, like: torch.Tensor) -> torch.Tensor:
+    """Bilinear up-sampling of ``x`` to the height and width of ``like``."""
+    return F.interpolate(x, size=like.shape[-2:], mode="bilinear", align_corners=False)
+
+
 #: The networks by the name used in configs and weight cards.
-NETWORKS: dict[str, type[nn.Module]] = {"ggcnn": GGCNN, "ggcnn2": GGCNN2}
+NETWORKS: dict[str, type[nn.Module]] = {"ggcnn": GGCNN, "ggcnn2": GGCNN2, "resunet": ResUNet}
 
 
 def build_network(name: str) -> nn.Module:
@@ -276,12 +350,27 @@ class _FastGGCNN(nn.Module):
 def inference_network(net: nn.Module) -> nn.Module:
     """An exactly equivalent copy of ``net`` for fast CPU inference (eval mode, no grads).
 
-    GG-CNN's transposed convolutions become sub-pixel convolutions; every network's
+    GG-CNN's transposed convolutions become sub-pixel convolutions; batch norms (eval mode)
+    are folded into the convolutions before them; every network's
     weights go channels-last (NHWC), which oneDNN runs about 3x faster on the CPU than
     NCHW; feed it channels-last input too. The result shares no parameters with ``net``.
     """
-    fast = _FastGGCNN(net) if isinstance(net, GGCNN) else copy.deepcopy(net)
+    fast = _FastGGCNN(net) if isinstance(net, GGCNN) else copy.deepcopy(net).eval()
+    _fold_batch_norms(fast)
     fast = fast.to(memory_format=torch.channels_last).eval()
     for p in fast.parameters():
         p.requires_grad_(False)
     return fast
+
+
+def _fold_batch_norms(module: nn.Module) -> None:
+    """Fold each ``Conv2d, BatchNorm2d`` pair of a Sequential in ``module`` (eval mode) into
+    one convolution, in place; the norm is dropped."""
+    for child in module.children():
+        if isinstance(child, nn.Sequential):
+            for i in reversed(range(len(child) - 1)):
+                conv, norm = child[i], child[i + 1]
+                if isinstance(conv, nn.Conv2d) and isinstance(norm, nn.BatchNorm2d):
+                    child[i] = fuse_conv_bn_eval(conv, norm)
+                    del child[i + 1]
+        _fold_batch_norms(child)

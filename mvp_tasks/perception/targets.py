@@ -18,7 +18,7 @@ authors' evaluation code.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
@@ -172,11 +172,25 @@ def angle_difference_rad(a: float, b: float) -> float:
     return abs((a - b + np.pi / 2.0) % np.pi - np.pi / 2.0)
 
 
+#: Jaw sizes a predicted rectangle can be scored with (:func:`grasp_matches`).
+JAW_CONVENTIONS = ("predicted", "label")
+
+
 def grasp_matches(predicted: GraspRect, labels: Sequence[GraspRect], iou_threshold: float = 0.25,
-                  angle_threshold_rad: float = np.pi / 6.0) -> bool:
-    """GG-CNN's rectangle metric: some label within 30 degrees with IoU > 0.25."""
+                  angle_threshold_rad: float = np.pi / 6.0, jaw: str = "predicted") -> bool:
+    """GG-CNN's rectangle metric: some label within 30 degrees with IoU > 0.25.
+
+    ``jaw``: ``"predicted"`` scores ``predicted`` as it is (from :func:`detect_grasps`: the
+    authors' jaw of width / 2); ``"label"`` gives it, against each label, that label's jaw
+    (our labels carry the gripper's real jaw), a secondary figure that asks only where, at
+    what angle and how wide the prediction is.
+    """
+    if jaw not in JAW_CONVENTIONS:
+        raise ValueError(f"jaw must be one of {list(JAW_CONVENTIONS)}, got {jaw!r}")
     return any(angle_difference_rad(predicted.angle_rad, g.angle_rad) <= angle_threshold_rad
-               and rect_iou(predicted, g) > iou_threshold for g in labels)
+               and rect_iou(replace(predicted, length_px=g.length_px) if jaw == "label" else predicted,
+                            g) > iou_threshold
+               for g in labels)
 
 
 #: What became of an image's top grasp (:func:`classify_grasp`), in the order they are tested.

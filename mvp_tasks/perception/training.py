@@ -110,7 +110,7 @@ class TrainConfig:
     data_dir: str
     output: str
     run_dir: str
-    network: str = "ggcnn2"
+    network: str = "resunet"
     seed: int = 0
     epochs: int = 20
     batch_size: int = 8
@@ -241,17 +241,21 @@ def miss_breakdown(net: torch.nn.Module, data: GraspShardDataset, indices: np.nd
     Returns ``loss`` (:func:`evaluate`'s), ``outcomes``
     (:data:`~mvp_tasks.perception.targets.GRASP_OUTCOMES` -> count; ``no_grasp`` for images
     with no peak over the threshold), ``top_k_accuracy`` (some of the best ``num_peaks``
-    grasps matches), ``images`` (the labelled image indices) and ``per_image`` (the top
-    grasp's outcome of each). ``outcomes["hit"] / len(images)`` is :func:`evaluate`'s
-    IoU-accuracy.
+    grasps matches), ``iou_accuracy_label_jaw`` (the top grasp scored with the labels' jaw,
+    ``grasp_matches(..., jaw="label")``), ``images`` (the labelled image indices) and
+    ``per_image`` (the top grasp's outcome of each). ``outcomes["hit"] / len(images)`` is
+    :func:`evaluate`'s IoU-accuracy.
     """
     images = [int(i) for i in indices if data.labels(int(i))]
     loss, scored = _score(net, data, indices, batch_size, num_peaks)
     per_image = [classify_grasp(found[0], labels) if found else "no_grasp" for labels, found in scored]
     top_k_hits = sum(any(grasp_matches(g, labels) for g in found) for labels, found in scored)
+    label_jaw_hits = sum(bool(found) and grasp_matches(found[0], labels, jaw="label")
+                         for labels, found in scored)
     counts = {name: per_image.count(name) for name in (*GRASP_OUTCOMES, "no_grasp")}
+    share = (lambda hits: hits / len(images)) if images else (lambda hits: float("nan"))
     return {"loss": loss, "outcomes": counts, "top_k": num_peaks,
-            "top_k_accuracy": top_k_hits / len(images) if images else float("nan"),
+            "top_k_accuracy": share(top_k_hits), "iou_accuracy_label_jaw": share(label_jaw_hits),
             "images": images, "per_image": per_image}
 
 

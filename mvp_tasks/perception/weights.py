@@ -24,7 +24,7 @@ CARD_FORMAT = "mvp_tasks.ggcnn-weights/1"
 WEIGHTS_DIR = Path(__file__).resolve().parent / "weights"
 #: The network of the default ``perception=ggcnn``: its shipped checkpoint is the better one
 #: (see weights/README.md).
-DEFAULT_NETWORK = "ggcnn2"
+DEFAULT_NETWORK = "resunet"
 KERAS_SUFFIXES = (".hdf5", ".h5")
 
 

@@ -3,8 +3,9 @@
 Figures (milliseconds, medians over frames): pre-processing (crop + inpaint + resize +
 normalise), forward, post-processing, and the whole ``predict``; plus the plain forward
 with transposed convolutions, in NCHW and channels-last, that the fast path replaces, and
-``predict`` on one thread. Then ``predict`` and forward of GG-CNN2, the network of the
-shipped default checkpoint (``ggcnn2_*``).
+``predict`` on one thread. Then ``predict`` (2 threads and 1) and forward of the other
+networks (``<network>_*``): GG-CNN2 and ResUNet, the network of the shipped default
+checkpoint.
 The input is a 480 x 640 depth image of a bin-like scene with 5 % invalid pixels.
 """
 
@@ -16,11 +17,13 @@ import numpy as np
 import torch
 
 from mvp_tasks.perception.ggcnn import GGCNNPredictor
-from mvp_tasks.perception.networks import GGCNN, GGCNN2
+from mvp_tasks.perception.networks import GGCNN, build_network
 from mvp_tasks.perception.preprocessing import normalise_depth, postprocess
 
 FRAMES_PER_REPEAT = 20
 THREADS = 2
+#: Networks timed after GG-CNN, by their config names.
+OTHER_NETWORKS = ("ggcnn2", "resunet")
 
 
 def _scene(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
@@ -103,9 +106,10 @@ def run(repeats: int) -> dict[str, float]:
     }
     figures["predict_1_thread_ms"] = _predict_1_thread_ms(predictor, depth, K, frames)
 
-    second = GGCNNPredictor.from_network(GGCNN2().eval(), crop_size=300, out_size=300)
-    _warm_up(second, depth, K)
-    figures["ggcnn2_predict_ms"] = _median_ms(lambda: second.predict(depth, K), frames)
-    figures["ggcnn2_forward_ms"] = _median_ms(lambda: second.forward(pre.depth_m), frames)
-    figures["ggcnn2_predict_1_thread_ms"] = _predict_1_thread_ms(second, depth, K, frames)
+    for name in OTHER_NETWORKS:
+        other = GGCNNPredictor.from_network(build_network(name).eval(), crop_size=300, out_size=300)
+        _warm_up(other, depth, K)
+        figures[f"{name}_predict_ms"] = _median_ms(lambda p=other: p.predict(depth, K), frames)
+        figures[f"{name}_forward_ms"] = _median_ms(lambda p=other: p.forward(pre.depth_m), frames)
+        figures[f"{name}_predict_1_thread_ms"] = _predict_1_thread_ms(other, depth, K, frames)
     return figures

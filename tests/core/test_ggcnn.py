@@ -19,6 +19,7 @@ from mvp_tasks.perception.ggcnn import (
 from mvp_tasks.perception.networks import (
     GGCNN,
     GGCNN2,
+    ResUNet,
     SameConv2d,
     SameConvTranspose2d,
     SubPixelConvTranspose2d,
@@ -113,7 +114,8 @@ def test_sub_pixel_rewrite_equals_the_transposed_conv(kernel, stride):
         torch.testing.assert_close(fast(x), layer(x), rtol=1e-5, atol=1e-5)
 
 
-@pytest.mark.parametrize("cls,size", [(GGCNN, 300), (GGCNN2, 300), (GGCNN, 120), (GGCNN2, 64)])
+@pytest.mark.parametrize("cls,size", [(GGCNN, 300), (GGCNN2, 300), (GGCNN, 120), (GGCNN2, 64),
+                                      (ResUNet, 300), (ResUNet, 75)])
 def test_network_output_shapes(cls, size):
     net = cls().eval()
     with torch.no_grad():
@@ -141,9 +143,28 @@ def test_fast_inference_network_equals_the_plain_network(net):
         torch.testing.assert_close(inference_network(g2)(x[:1, :, :64, :64]), g2(x[:1, :, :64, :64]))
 
 
+def test_inference_network_folds_batch_norms_exactly():
+    torch.manual_seed(5)
+    net = ResUNet()
+    for m in net.modules():  # non-trivial statistics and affine terms in every norm
+        if isinstance(m, torch.nn.BatchNorm2d):
+            m.running_mean.uniform_(-0.5, 0.5)
+            m.running_var.uniform_(0.5, 2.0)
+            torch.nn.init.uniform_(m.weight, 0.5, 1.5)
+            torch.nn.init.uniform_(m.bias, -0.2, 0.2)
+    net.eval()
+    fast = inference_network(net)
+    assert not any(isinstance(m, torch.nn.BatchNorm2d) for m in fast.modules())
+    assert any(isinstance(m, torch.nn.BatchNorm2d) for m in net.modules())  # a copy: net kept
+    x = torch.randn(2, 1, 150, 150)
+    with torch.inference_mode():
+        torch.testing.assert_close(fast(x.contiguous(memory_format=torch.channels_last)), net(x),
+                                   rtol=1e-4, atol=1e-4)  # float32 rounding only
+
+
 # --- weights ------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("name", ["ggcnn", "ggcnn2"])
+@pytest.mark.parametrize("name", ["ggcnn", "ggcnn2", "resunet"])
 def test_weight_round_trip(tmp_path, name):
     torch.manual_seed(4)
     net = build_network(name).eval()

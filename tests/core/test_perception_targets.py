@@ -94,6 +94,17 @@ def test_grasp_matches_needs_both_iou_and_angle():
     assert not grasp_matches(label, [])
 
 
+def test_grasp_matches_can_score_with_the_labels_jaw():
+    label = GraspRect(50, 50, 0.0, 40, 20)
+    flat = GraspRect(50, 50, 0.0, 40, 4)  # right place, angle and width; a 4 px jaw
+    assert rect_iou(flat, label) == pytest.approx(0.2)
+    assert not grasp_matches(flat, [label])
+    assert grasp_matches(flat, [label], jaw="label")
+    assert not grasp_matches(GraspRect(50, 50, np.deg2rad(40), 40, 4), [label], jaw="label")
+    with pytest.raises(ValueError, match=r"jaw must be one of \['predicted', 'label'\], got 'gripper'"):
+        grasp_matches(flat, [label], jaw="gripper")
+
+
 def test_classify_grasp_says_why_a_grasp_misses():
     label = GraspRect(50, 50, np.deg2rad(10), 40, 20)
     assert classify_grasp(GraspRect(52, 50, np.deg2rad(35), 40, 20), [label]) == "hit"

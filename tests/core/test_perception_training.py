@@ -109,7 +109,7 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
     assert (run_dir / "checkpoints" / "epoch_001.json").is_file()
 
     card = json.loads(best.with_suffix(".json").read_text())
-    assert card["network"] == "ggcnn2" and card["input_size"] == SIZE
+    assert card["network"] == "resunet" and card["input_size"] == SIZE
     assert card["data"]["recipes"] == [{"generator": "test box on a plane"}]
     assert len(card["data"]["val_shards"]) == 1 and len(card["data"]["train_shards"]) == 2
     assert not set(card["data"]["val_shards"]) & set(card["data"]["train_shards"])
@@ -139,6 +139,7 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
     assert figures["all_iou_accuracy"] == pytest.approx(plain["all_iou_accuracy"])
     assert figures["all_loss"] == pytest.approx(plain["all_loss"], rel=1e-6)
     assert figures["breakdown"]["top_k_accuracy"] >= figures["all_iou_accuracy"]
+    assert 0.0 <= figures["breakdown"]["iou_accuracy_label_jaw"] <= 1.0
     done = subprocess.run(evaluate + ["--images=val", "--write-card"], capture_output=True,
                           text=True, timeout=300)
     assert done.returncode == 2 and "--write-card records test figures" in done.stderr
@@ -200,7 +201,8 @@ def test_init_from_goes_on_from_the_checkpoint_and_keeps_held_out_shards_held_ou
     data = tmp_path / "shards"
     _write_shards(data)
     common = [f"data_dir={data}", "epochs=1", "batch_size=2", "batches_per_epoch=2",
-              "val_fraction=0.34", "num_threads=1"]
+              "val_fraction=0.34", "num_threads=1",
+              "network=ggcnn2"]  # no batch norm: a tiny step leaves every tensor in place
 
     def train(run: str, *extra: str) -> subprocess.CompletedProcess:
         cmd = [sys.executable, str(REPO / "scripts" / "train_ggcnn.py"), *common,

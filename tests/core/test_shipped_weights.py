@@ -9,7 +9,7 @@ from mvp_tasks.perception.ggcnn import GGCNNPredictor
 from mvp_tasks.perception.weights import DEFAULT_NETWORK, default_weights_path
 from mvp_tasks.sensors.camera import intrinsics_from_fov
 
-NETWORKS = ("ggcnn2", "ggcnn")
+NETWORKS = ("resunet", "ggcnn2", "ggcnn")
 
 
 @pytest.mark.parametrize("network", NETWORKS)
@@ -23,11 +23,11 @@ def test_card_gives_the_data_recipe_seed_and_metrics(network):
     assert card["data"]["held_out"].startswith("whole shards")
 
 
-def test_the_default_predictor_loads_the_shipped_ggcnn2():
-    assert DEFAULT_NETWORK == "ggcnn2"
+def test_the_default_predictor_loads_the_shipped_resunet():
+    assert DEFAULT_NETWORK == "resunet"
     predictor = GGCNNPredictor(num_threads=1)
-    assert predictor.card.network == "ggcnn2"
-    assert predictor.weights_path == str(default_weights_path("ggcnn2"))
+    assert predictor.card.network == "resunet"
+    assert predictor.weights_path == str(default_weights_path("resunet"))
 
 
 @pytest.fixture(scope="module", params=NETWORKS)
