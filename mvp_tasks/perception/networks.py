@@ -9,6 +9,9 @@ GG-CNN2: Morrison, Corke, Leitner, "Learning robust, real-time, reactive robotic
 IJRR 2019: two stride-1 stages with max-pooling, two dilated convolutions, and bilinear
 up-sampling back to the input size, with 1 x 1 heads.
 
+ResUNet (ours, :class:`ResUNet`): a small residual U-Net with a receptive field wider than
+the crop, for bins where a grasp is free or not depending on neighbours far from it.
+
 Every network maps (N, 1, H, W) normalised depth to (N, 4, H, W) raw outputs in the channel
 order of :data:`OUTPUT_CHANNELS`; no filtering and no width rescaling happens here.
 
@@ -259,10 +262,11 @@ class ResUNet(nn.Module):
     length beyond an 8 cm opening (~200 px from 0.2 m), more than GG-CNN2 sees (~136 px),
     and GG-CNN2 spends most of its 1.6 GMACs on 16-channel convolutions at full resolution.
     Here an encoder at strides 2 / 4 / 8 ends in dilated residual blocks (dilations 1, 2,
-    4, 8: a receptive field wider than the 300 px input), a decoder adds the skips back (U-Net, Ronneberger et
-    al., MICCAI 2015; residual blocks as GR-ConvNet, Kumra et al., IROS 2020), the heads run
-    at stride 2 and their outputs are bilinearly up-sampled to the input size. Batch norm
-    trains it; :func:`inference_network` folds it into the convolutions.
+    4, 8: a receptive field wider than the 300 px input), a decoder adds the skips back
+    (U-Net, Ronneberger et al., MICCAI 2015; residual blocks as GR-ConvNet, Kumra et al.,
+    IROS 2020), the heads run at stride 2 and their outputs are bilinearly up-sampled to
+    the input size. Batch norm trains it; :func:`inference_network` folds it into the
+    convolutions.
     """
 
     size_multiple = 1
