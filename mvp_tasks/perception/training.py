@@ -208,9 +208,9 @@ def top_grasps(raw: np.ndarray, data: GraspShardDataset, index: int, num_peaks: 
 
 
 def _score(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray, batch_size: int,
-           num_peaks: int = 1) -> tuple[float, list[tuple[list[GraspRect], list[GraspRect]]]]:
-    """(mean loss over ``indices``, (labels, best ``num_peaks`` grasps) of each labelled image)
-    in one forward pass."""
+           num_peaks: int = 1) -> tuple[float, list[tuple[int, list[GraspRect], list[GraspRect]]]]:
+    """(mean loss over ``indices``, (index, labels, best ``num_peaks`` grasps) of each labelled
+    image) in one forward pass."""
     losses, scored = [], []
     for batch, out, y in _forward_batches(net, data, indices, batch_size):
         losses.append(float(sum(loss_terms(out, y).values())) * len(batch))
@@ -218,7 +218,7 @@ def _score(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray, b
         for k, i in enumerate(batch):
             labels = data.labels(i)
             if labels:
-                scored.append((labels, top_grasps(raw[k], data, i, num_peaks)))
+                scored.append((i, labels, top_grasps(raw[k], data, i, num_peaks)))
     return sum(losses) / max(len(indices), 1), scored
 
 
@@ -230,7 +230,7 @@ def evaluate(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray,
     post-processing must match one of them (IoU > 0.25, angle within 30 degrees).
     """
     loss, scored = _score(net, data, indices, batch_size)
-    hits = sum(bool(found) and grasp_matches(found[0], labels) for labels, found in scored)
+    hits = sum(bool(found) and grasp_matches(found[0], labels) for _, labels, found in scored)
     return loss, (hits / len(scored) if scored else float("nan")), len(scored)
 
 
@@ -246,12 +246,12 @@ def miss_breakdown(net: torch.nn.Module, data: GraspShardDataset, indices: np.nd
     ``per_image`` (the top grasp's outcome of each). ``outcomes["hit"] / len(images)`` is
     :func:`evaluate`'s IoU-accuracy.
     """
-    images = [int(i) for i in indices if data.labels(int(i))]
     loss, scored = _score(net, data, indices, batch_size, num_peaks)
-    per_image = [classify_grasp(found[0], labels) if found else "no_grasp" for labels, found in scored]
-    top_k_hits = sum(any(grasp_matches(g, labels) for g in found) for labels, found in scored)
+    images = [i for i, _, _ in scored]
+    per_image = [classify_grasp(found[0], labels) if found else "no_grasp" for _, labels, found in scored]
+    top_k_hits = sum(any(grasp_matches(g, labels) for g in found) for _, labels, found in scored)
     label_jaw_hits = sum(bool(found) and grasp_matches(found[0], labels, jaw="label")
-                         for labels, found in scored)
+                         for _, labels, found in scored)
     counts = {name: per_image.count(name) for name in (*GRASP_OUTCOMES, "no_grasp")}
     share = (lambda hits: hits / len(images)) if images else (lambda hits: float("nan"))
     return {"loss": loss, "outcomes": counts, "top_k": num_peaks,
