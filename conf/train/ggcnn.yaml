@@ -19,6 +19,7 @@ augment: true                 # random exact 90-degree rotations and flips
 num_threads: 2
 init: data                    # data: rescale hidden layers to unit spread on a training batch (LSUV); glorot: Keras default
 time_limit_min: null          # stop after the first epoch ending past this (minutes); null: run all epochs
+quality_activation: none      # none: GG-CNN's linear quality head (MSE) | sigmoid: a probability (log-loss)
 init_from: null               # a .pt checkpoint of the same network to go on training from (same data_dir, seed, val_fraction)
 
 hydra:

@@ -180,7 +180,8 @@ class GGCNNPredictor:
                      retain_heap: bool = True) -> GGCNNPredictor:
         """A predictor around an in-memory network (e.g. random weights for benchmarks)."""
         self = cls.__new__(cls)
-        card = card or WeightCard(network=getattr(net, "name", "ggcnn"), input_size=out_size)
+        card = card or WeightCard(network=getattr(net, "name", "ggcnn"), input_size=out_size,
+                                  quality_activation=getattr(net, "quality_activation", "none"))
         self._configure(net, card, crop_size, out_size, num_threads, device, sigmas,
                         retain_heap, None)
         return self
@@ -239,5 +240,6 @@ class GGCNNPredictor:
         raw = self.forward(pre.depth_m)
         maps = postprocess(raw, pre.invalid, *self.sigmas, width_scale_px=self.card.width_scale_px)
         width_image_px = maps.width_px * np.float32(pre.crop.scale)
-        return GraspPrediction(maps.quality, maps.angle_rad, width_image_px, pre.depth_m,
+        quality = np.minimum(maps.quality, np.float32(1.0))  # GraspMaps.quality is in [0, 1]
+        return GraspPrediction(quality, maps.angle_rad, width_image_px, pre.depth_m,
                                ~pre.invalid, pre.crop)

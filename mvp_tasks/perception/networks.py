@@ -34,6 +34,9 @@ from torch.nn.utils.fusion import fuse_conv_bn_eval
 
 #: Channel order of every network's output.
 OUTPUT_CHANNELS = ("quality", "cos2phi", "sin2phi", "width")
+#: What the quality output passes through: nothing (GG-CNN's linear head, trained by MSE),
+#: or a sigmoid, so quality is a probability in (0, 1) (trained by log-loss, see training.py).
+QUALITY_ACTIVATIONS = ("none", "sigmoid")
 
 
 def same_padding(size: int, kernel: int, stride: int, dilation: int = 1) -> tuple[int, int]:
@@ -164,6 +167,7 @@ class GGCNN(nn.Module):
     #: Input height and width must be multiples of this (the product of the strides).
     size_multiple = 12
     name = "ggcnn"
+    quality_activation = "none"  # see QUALITY_ACTIVATIONS and build_network
 
     def __init__(self, filters: tuple[int, ...] = (32, 16, 8, 8, 16, 32),
                  kernels: tuple[int, ...] = (9, 5, 3, 3, 5, 9),
@@ -194,7 +198,7 @@ class GGCNN(nn.Module):
         x = F.relu(self.convt1(x))
         x = F.relu(self.convt2(x))
         x = F.relu(self.convt3(x))
-        return self.heads(x)
+        return activate_quality(self, self.heads(x))
 
 
 class GGCNN2(nn.Module):
@@ -202,6 +206,7 @@ class GGCNN2(nn.Module):
 
     size_multiple = 4
     name = "ggcnn2"
+    quality_activation = "none"  # see QUALITY_ACTIVATIONS and build_network
 
     def __init__(self, filters: tuple[int, int, int, int] = (16, 16, 32, 16)) -> None:
         super().__init__()
@@ -228,7 +233,7 @@ class GGCNN2(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         _check_input(self, x)
-        return self.heads(self.features(x))
+        return activate_quality(self, self.heads(self.features(x)))
 
 
 class ConvBNReLU(nn.Sequential):
@@ -271,6 +276,7 @@ class ResUNet(nn.Module):
 
     size_multiple = 1
     name = "resunet"
+    quality_activation = "none"  # see QUALITY_ACTIVATIONS and build_network
 
     def __init__(self, channels: tuple[int, int, int] = (16, 32, 96),
                  dilations: tuple[int, ...] = (1, 2, 4, 8)) -> None:
@@ -297,7 +303,7 @@ class ResUNet(nn.Module):
         y = self.dec2(skip2 + _upsample(self.lateral3(y), skip2))
         y = self.dec1(skip1 + _upsample(self.lateral2(y), skip1))
         # NCHW before up-sampling: 3x faster than channels-last here, and what callers want
-        return _upsample(self.heads(y).contiguous(), x)
+        return activate_quality(self, _upsample(self.heads(y).contiguous(), x))
 
 
 def _upsample(x: torch.Tensor, like: torch.Tensor) -> torch.Tensor:
@@ -309,11 +315,27 @@ def _upsample(x: torch.Tensor, like: torch.Tensor) -> torch.Tensor:
 NETWORKS: dict[str, type[nn.Module]] = {"ggcnn": GGCNN, "ggcnn2": GGCNN2, "resunet": ResUNet}
 
 
-def build_network(name: str) -> nn.Module:
-    """A freshly initialised network by name (see :data:`NETWORKS`)."""
+def build_network(name: str, quality_activation: str = "none") -> nn.Module:
+    """A freshly initialised network by name (see :data:`NETWORKS`) whose quality output
+    goes through ``quality_activation`` (see :data:`QUALITY_ACTIVATIONS`)."""
     if name not in NETWORKS:
         raise ValueError(f"network must be one of {sorted(NETWORKS)}, got {name!r}")
-    return NETWORKS[name]()
+    if quality_activation not in QUALITY_ACTIVATIONS:
+        raise ValueError(f"quality_activation must be one of {list(QUALITY_ACTIVATIONS)}, got "
+                         f"{quality_activation!r}")
+    net = NETWORKS[name]()
+    net.quality_activation = quality_activation
+    return net
+
+
+def activate_quality(net: nn.Module, out: torch.Tensor) -> torch.Tensor:
+    """``out`` (N, 4, H, W) with its quality channel through ``net.quality_activation``."""
+    if net.quality_activation == "none":
+        return out
+    if not torch.is_grad_enabled():  # inference: in place, no copy of the other three maps
+        out[:, :1].sigmoid_()
+        return out
+    return torch.cat((torch.sigmoid(out[:, :1]), out[:, 1:]), dim=1)
 
 
 def _check_input(net: nn.Module, x: torch.Tensor) -> None:
@@ -339,6 +361,7 @@ class _FastGGCNN(nn.Module):
         self.convt2 = SubPixelConvTranspose2d.from_transposed(net.convt2)
         self.convt3 = SubPixelConvTranspose2d.from_transposed(net.convt3)
         self.heads = copy.deepcopy(net.heads)
+        self.quality_activation = net.quality_activation
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         _check_input(self, x)
@@ -348,7 +371,7 @@ class _FastGGCNN(nn.Module):
         x = F.relu_(self.convt1(x))
         x = F.relu_(self.convt2(x))
         x = F.relu_(self.convt3(x))
-        return self.heads(x)
+        return activate_quality(self, self.heads(x))
 
 
 def inference_network(net: nn.Module) -> nn.Module:

@@ -175,7 +175,9 @@ def wrap_angle_half_turn(angle_rad: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class PostprocessedMaps:
-    """Smoothed maps in output pixels: quality [0, 1], angle_rad [0, pi), width_px >= 0."""
+    """Smoothed maps in output pixels: quality >= 0 (above 1 where a linear quality head
+    overshoots; :class:`~mvp_tasks.perception.ggcnn.GGCNNPredictor` clips it to [0, 1]),
+    angle_rad [0, pi), width_px >= 0."""
 
     quality: np.ndarray
     angle_rad: np.ndarray
@@ -188,7 +190,10 @@ def postprocess(raw: np.ndarray, invalid: np.ndarray | None = None, sigma_qualit
     """Raw network outputs (4, H, W) [quality, cos 2phi, sin 2phi, width] -> grasp maps.
 
     As the authors: quality is zeroed where the input had no depth, then every map is
-    Gaussian-filtered (sigma 2 / 1 / 1 px on quality / angle / width). The angle is filtered
+    Gaussian-filtered (sigma 2 / 1 / 1 px on quality / angle / width). Quality is clipped
+    below at 0 but not above, as in the authors' evaluation: a network trained with
+    positive weighting puts much of a bin's grasps above 1, and a clip at 1 there would turn
+    their ranking into ties that the peak search breaks in raster order. The angle is filtered
     through its doubled-angle vector (cos 2phi, sin 2phi) before phi = 0.5 atan2(.), which
     equals filtering phi where it is smooth and has no seam at phi = 0 = pi. Width comes
     back in output pixels (times ``width_scale_px``).
@@ -197,7 +202,7 @@ def postprocess(raw: np.ndarray, invalid: np.ndarray | None = None, sigma_qualit
     if raw.ndim != 3 or raw.shape[0] != 4:
         raise ValueError(f"postprocess: raw must be (4, H, W), got shape {raw.shape}")
     quality = raw[0] * ~invalid if invalid is not None else raw[0].copy()
-    quality = np.clip(gaussian_blur(quality, sigma_quality), 0.0, 1.0)
+    quality = np.maximum(gaussian_blur(quality, sigma_quality), 0.0)
     cos2 = gaussian_blur(np.ascontiguousarray(raw[1]), sigma_angle)
     sin2 = gaussian_blur(np.ascontiguousarray(raw[2]), sigma_angle)
     angle = wrap_angle_half_turn(np.float32(0.5) * np.arctan2(sin2, cos2))

@@ -21,7 +21,12 @@ import torch
 import torch.nn.functional as F
 
 from mvp_tasks.perception.dataset import GraspShardDataset, list_shards, split_shards
-from mvp_tasks.perception.networks import NETWORKS, OUTPUT_CHANNELS, build_network
+from mvp_tasks.perception.networks import (
+    NETWORKS,
+    OUTPUT_CHANNELS,
+    QUALITY_ACTIVATIONS,
+    build_network,
+)
 from mvp_tasks.perception.preprocessing import invalid_mask, postprocess
 from mvp_tasks.perception.runtime import retain_freed_memory
 from mvp_tasks.perception.targets import (
@@ -105,6 +110,9 @@ class TrainConfig:
     checkpoints and ``metrics.jsonl`` go to ``run_dir``. ``init_from``: a checkpoint (.pt
     with its card) of the same network to go on training from, instead of ``init``; the run's
     held-out shards must be held out from its training too (:func:`check_continuation`).
+    ``quality_activation``: ``"none"`` (GG-CNN: a linear quality head, trained by MSE like
+    the other outputs) or ``"sigmoid"`` (quality is a probability, trained by log-loss; see
+    :func:`loss_terms`).
     """
 
     data_dir: str
@@ -125,10 +133,14 @@ class TrainConfig:
     init: str = "data"
     time_limit_min: float | None = None
     init_from: str | None = None
+    quality_activation: str = "none"
 
     def __post_init__(self) -> None:
         if self.network not in NETWORKS:
             raise ValueError(f"network must be one of {sorted(NETWORKS)}, got {self.network!r}")
+        if self.quality_activation not in QUALITY_ACTIVATIONS:
+            raise ValueError(f"quality_activation must be one of {list(QUALITY_ACTIVATIONS)}, got "
+                             f"{self.quality_activation!r}")
         for name in ("epochs", "batch_size"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)!r}")
@@ -165,18 +177,41 @@ class EpochLog:
     lr: float
 
 
-def loss_terms(pred: torch.Tensor, target: torch.Tensor, positive_weight: float = 1.0) -> dict[str, torch.Tensor]:
+def loss_terms(pred: torch.Tensor, target: torch.Tensor, positive_weight: float = 1.0,
+               quality_activation: str = "none") -> dict[str, torch.Tensor]:
     """GG-CNN's loss: one mean squared error per output channel.
 
     ``positive_weight`` > 1 weighs the pixels inside labelled grasps (target quality 1)
     that much more than the rest (1: GG-CNN's plain MSE). In cluttered bins only ~3 % of
     pixels are positive and plain MSE sits for thousands of steps at the all-zero map.
+    The weighted MSE's optimum quality is w p / (1 + (w - 1) p) for a pixel that is a grasp
+    with probability p: it crowds the likely grasps near 1, and a linear head overshoots 1.
+
+    ``quality_activation="sigmoid"``: ``pred``'s quality is a probability and its term is
+    the unweighted binary cross-entropy (log-loss), whose optimum is p itself; the other
+    three terms stay as above.
     """
     if positive_weight == 1.0:
-        return {name: F.mse_loss(pred[:, i], target[:, i]) for i, name in enumerate(OUTPUT_CHANNELS)}
-    weight = 1.0 + (positive_weight - 1.0) * target[:, 0]
-    weight = weight / weight.mean()
-    return {name: (weight * (pred[:, i] - target[:, i]) ** 2).mean() for i, name in enumerate(OUTPUT_CHANNELS)}
+        terms = {name: F.mse_loss(pred[:, i], target[:, i]) for i, name in enumerate(OUTPUT_CHANNELS)}
+    else:
+        weight = 1.0 + (positive_weight - 1.0) * target[:, 0]
+        weight = weight / weight.mean()
+        terms = {name: (weight * (pred[:, i] - target[:, i]) ** 2).mean()
+                 for i, name in enumerate(OUTPUT_CHANNELS)}
+    if quality_activation == "sigmoid":
+        terms["quality"] = F.binary_cross_entropy(pred[:, 0].clamp(1e-6, 1 - 1e-6), target[:, 0])
+    return terms
+
+
+def init_quality_prior(net: torch.nn.Module, positive_fraction: float) -> float:
+    """Set the quality head's bias to the log-odds of ``positive_fraction`` (a sigmoid head
+    then starts at the base rate, as RetinaNet's prior init: Lin et al., ICCV 2017); the bias."""
+    p = float(np.clip(positive_fraction, 1e-4, 0.5))
+    bias = float(np.log(p / (1.0 - p)))
+    heads = [m for m in net.heads.modules() if isinstance(m, torch.nn.Conv2d)]
+    with torch.no_grad():
+        heads[0].bias[0] = bias
+    return bias
 
 
 def _epoch_indices(n: int, count: int, rng: np.random.Generator) -> np.ndarray:
@@ -212,8 +247,9 @@ def _score(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray, b
     """(mean loss over ``indices``, (index, labels, best ``num_peaks`` grasps) of each labelled
     image) in one forward pass."""
     losses, scored = [], []
+    activation = getattr(net, "quality_activation", "none")
     for batch, out, y in _forward_batches(net, data, indices, batch_size):
-        losses.append(float(sum(loss_terms(out, y).values())) * len(batch))
+        losses.append(float(sum(loss_terms(out, y, quality_activation=activation).values())) * len(batch))
         raw = out.contiguous().numpy()
         for k, i in enumerate(batch):
             labels = data.labels(i)
@@ -264,6 +300,7 @@ def _card(config: TrainConfig, train: GraspShardDataset, val: GraspShardDataset,
     recipes = sorted({json.dumps(m.get("recipe"), sort_keys=True) for m in train.metadata})
     return WeightCard(
         network=config.network, input_size=train.image_size, source="trained",
+        quality_activation=config.quality_activation,
         width_scale_px=train.width_scale_px,
         data={"recipes": [json.loads(r) for r in recipes],
               "data_seeds": sorted({m.get("seed") for m in train.metadata}, key=str),
@@ -298,7 +335,7 @@ def train(config: TrainConfig) -> dict:
              "%d test the best)", len(train_data), len(train_paths), len(val_data),
              len(val_paths), len(val_idx), len(test_idx))
 
-    net = build_network(config.network).to(memory_format=torch.channels_last)
+    net = build_network(config.network, config.quality_activation).to(memory_format=torch.channels_last)
     if config.init_from is not None:
         parent, parent_card = load_weights(config.init_from)
         check_continuation(config, parent_card, [Path(p).name for p in val_paths])
@@ -310,6 +347,10 @@ def train(config: TrainConfig) -> dict:
         x0 = torch.stack([train_data[int(i)][0] for i in first]).contiguous(memory_format=torch.channels_last)
         log.info("data-dependent init: hidden layers divided by %s",
                  ", ".join(f"{f:.3g}" for f in scale_to_data(net, x0)))
+        if config.quality_activation == "sigmoid":
+            y0 = torch.stack([train_data[int(i)][1][0] for i in first])
+            log.info("quality head bias: %.3f (the log-odds of the %.4f positive pixels)",
+                     init_quality_prior(net, float(y0.mean())), float(y0.mean()))
     net.train()
     optimiser = torch.optim.Adam(net.parameters(), lr=config.lr)
     per_epoch = (config.batches_per_epoch * config.batch_size if config.batches_per_epoch
@@ -329,7 +370,7 @@ def train(config: TrainConfig) -> dict:
             items = [train_data[int(i)] for i in order[start:start + config.batch_size]]
             x = torch.stack([it[0] for it in items]).contiguous(memory_format=torch.channels_last)
             y = torch.stack([it[1] for it in items])
-            terms = loss_terms(net(x), y, config.positive_weight)
+            terms = loss_terms(net(x), y, config.positive_weight, config.quality_activation)
             loss = sum(terms.values())
             for group in optimiser.param_groups:
                 group["lr"] = learning_rate(config, step, total_steps)
@@ -379,6 +420,10 @@ def check_continuation(config: TrainConfig, parent: WeightCard, held_out: list[s
     if parent.network != config.network:
         raise ValueError(f"init_from: {config.init_from} is a {parent.network!r} checkpoint, but "
                          f"network={config.network!r}")
+    if parent.quality_activation != config.quality_activation:
+        raise ValueError(f"init_from: {config.init_from} has quality_activation="
+                         f"{parent.quality_activation!r}, but quality_activation="
+                         f"{config.quality_activation!r}")
     seen = sorted(set(parent.data.get("train_shards", [])) & set(held_out))
     if seen:
         raise ValueError(f"init_from: {config.init_from} was trained on {len(seen)} of this run's "

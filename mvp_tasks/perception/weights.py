@@ -16,7 +16,7 @@ from pathlib import Path
 import torch
 from torch import nn
 
-from mvp_tasks.perception.networks import NETWORKS, build_network
+from mvp_tasks.perception.networks import NETWORKS, QUALITY_ACTIVATIONS, build_network
 from mvp_tasks.perception.preprocessing import WIDTH_SCALE_PX
 
 CARD_FORMAT = "mvp_tasks.ggcnn-weights/1"
@@ -36,6 +36,9 @@ class WeightCard:
     ``width_scale_px``: raw width output x this = width in input pixels;
     ``normalisation``: the input transform (GG-CNN: depth minus its mean, clipped to +-1);
     ``source``: ``"trained"`` (scripts/train_ggcnn.py) or ``"keras"`` (the authors' file);
+    ``quality_activation``: what the quality output passes through (``"none"``: GG-CNN's
+    linear head; ``"sigmoid"``: a probability), see
+    :data:`~mvp_tasks.perception.networks.QUALITY_ACTIVATIONS`;
     ``data``, ``training``, ``metrics``: free-form provenance (recipe, seed, scores).
     """
 
@@ -45,6 +48,7 @@ class WeightCard:
     normalisation: str = "depth minus mean, clipped to [-1, 1]"
     angle_convention: str = "finger axis from +col towards -row (counter-clockwise as displayed)"
     source: str = "trained"
+    quality_activation: str = "none"
     data: dict = field(default_factory=dict)
     training: dict = field(default_factory=dict)
     metrics: dict = field(default_factory=dict)
@@ -54,6 +58,9 @@ class WeightCard:
         if self.network not in NETWORKS:
             raise ValueError(f"WeightCard.network must be one of {sorted(NETWORKS)}, "
                              f"got {self.network!r}")
+        if self.quality_activation not in QUALITY_ACTIVATIONS:
+            raise ValueError(f"WeightCard.quality_activation must be one of "
+                             f"{list(QUALITY_ACTIVATIONS)}, got {self.quality_activation!r}")
         if self.input_size <= 0:
             raise ValueError(f"WeightCard.input_size must be > 0, got {self.input_size!r}")
 
@@ -84,6 +91,9 @@ def save_weights(net: nn.Module, path: str | Path, card: WeightCard) -> Path:
     if getattr(net, "name", card.network) != card.network:
         raise ValueError(f"save_weights: card.network={card.network!r} but the network is "
                          f"{getattr(net, 'name', type(net).__name__)!r}")
+    if getattr(net, "quality_activation", "none") != card.quality_activation:
+        raise ValueError(f"save_weights: card.quality_activation={card.quality_activation!r} but "
+                         f"the network's is {net.quality_activation!r}")
     path.parent.mkdir(parents=True, exist_ok=True)
     state = {k: v.detach().cpu() for k, v in net.state_dict().items()}
     torch.save(state, path)
@@ -107,7 +117,7 @@ def load_weights(path: str | Path) -> tuple[nn.Module, WeightCard]:
         raise FileNotFoundError(f"GG-CNN weights {path} have no card {cpath}; a checkpoint "
                                 f"needs its pre-processing metadata beside it")
     card = WeightCard.from_dict(json.loads(cpath.read_text()))
-    net = build_network(card.network)
+    net = build_network(card.network, card.quality_activation)
     state = torch.load(path, map_location="cpu", weights_only=True)
     net.load_state_dict(state)
     return net.eval(), card

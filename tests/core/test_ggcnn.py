@@ -162,6 +162,23 @@ def test_inference_network_folds_batch_norms_exactly():
                                    rtol=1e-4, atol=1e-4)  # float32 rounding only
 
 
+def test_sigmoid_quality_head_squashes_only_the_quality_output():
+    torch.manual_seed(6)
+    linear = build_network("resunet").eval()
+    squashed = build_network("resunet", "sigmoid").eval()
+    squashed.load_state_dict(linear.state_dict())  # the activation has no parameters
+    x = torch.randn(2, 1, 75, 75)
+    with torch.inference_mode():
+        a, b = linear(x), squashed(x)
+        torch.testing.assert_close(b[:, 0], torch.sigmoid(a[:, 0]))
+        torch.testing.assert_close(b[:, 1:], a[:, 1:])
+        torch.testing.assert_close(inference_network(squashed)(x.contiguous(memory_format=torch.channels_last)),
+                                   b, rtol=1e-4, atol=1e-4)
+        assert inference_network(build_network("ggcnn", "sigmoid"))(torch.randn(1, 1, 120, 120))[:, 0].max() < 1
+    with pytest.raises(ValueError, match=r"quality_activation must be one of \['none', 'sigmoid'\], got 'relu'"):
+        build_network("resunet", "relu")
+
+
 # --- weights ------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("name", ["ggcnn", "ggcnn2", "resunet"])
@@ -176,6 +193,20 @@ def test_weight_round_trip(tmp_path, name):
     x = torch.randn(1, 1, 120, 120)
     with torch.no_grad():
         torch.testing.assert_close(loaded(x), net(x), rtol=0, atol=0)
+
+
+def test_weight_round_trip_keeps_the_quality_activation(tmp_path):
+    net = build_network("ggcnn2", "sigmoid").eval()
+    path = save_weights(net, tmp_path / "s.pt", WeightCard(network="ggcnn2", quality_activation="sigmoid"))
+    loaded, card = load_weights(path)
+    assert card.quality_activation == "sigmoid" and loaded.quality_activation == "sigmoid"
+    x = torch.randn(1, 1, 64, 64)
+    with torch.no_grad():
+        torch.testing.assert_close(loaded(x), net(x), rtol=0, atol=0)
+    with pytest.raises(ValueError, match="card.quality_activation='none' but the network's is 'sigmoid'"):
+        save_weights(net, tmp_path / "t.pt", WeightCard(network="ggcnn2"))
+    with pytest.raises(ValueError, match="WeightCard.quality_activation must be one of"):
+        WeightCard(quality_activation="tanh")
 
 
 def test_weights_need_their_card(tmp_path, net):
@@ -256,6 +287,18 @@ def test_camera_points_and_width_in_metres(predictor):
     np.testing.assert_allclose(maps.width_m(K), maps.width_px * maps.depth_m / 600, rtol=1e-5)
     np.testing.assert_allclose(finger_axis_camera([0.0, np.pi / 2]), [[1, 0, 0], [0, -1, 0]],
                                atol=1e-12)
+
+
+def test_predictor_clips_an_overshooting_linear_quality_head_to_one():
+    net = GGCNN().eval()
+    with torch.no_grad():
+        net.heads.bias[0] = 3.0  # quality 3 everywhere the weights leave it
+        net.heads.weight[0] = 0.0
+    depth, _ = _box_scene()
+    depth[200:210, 300:340] = np.nan
+    maps = GGCNNPredictor.from_network(net).predict(depth, K)
+    assert maps.quality.max() == 1.0 and (maps.quality == 1.0).mean() > 0.9  # raw 3 -> 1
+    assert maps.quality[115, 150] < 0.1  # mid-hole (image row 205, col 320): the blur leaks 0.04
 
 
 def test_all_invalid_depth_gives_quality_zero(predictor):

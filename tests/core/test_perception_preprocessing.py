@@ -106,7 +106,25 @@ def test_postprocess_angle_width_quality():
     np.testing.assert_allclose(maps.angle_rad, phi, atol=1e-5)
     np.testing.assert_allclose(maps.width_px, 0.2 * 150, atol=1e-4)
     assert maps.quality[:, :2].max() == 0  # radius 8 px and abs(maps.quality[20, 30] - 0.8) < 1e-5
-    raw[0] = 3.0  # clipped to [0, 1]
-    assert postprocess(raw).quality.max() == 1.0
+    raw[0] = 3.0  # not clipped above (the ranking of peaks over 1 survives), clipped below
+    np.testing.assert_allclose(postprocess(raw).quality, 3.0, rtol=1e-6)
+    raw[0] = -0.5
+    assert postprocess(raw).quality.max() == 0.0
     with pytest.raises(ValueError, match=r"\(4, H, W\)"):
         postprocess(raw[:3])
+
+
+def test_postprocess_keeps_the_ranking_of_peaks_over_one():
+    """A linear quality head overshoots 1; clipping there would make the two peaks tie and
+    the peak search would take the first in raster order (the lower one here)."""
+    from mvp_tasks.perception.targets import detect_grasps
+
+    rows, cols = np.mgrid[0:100, 0:100]
+    bump = lambda r, c, h: h * np.exp(-((rows - r) ** 2 + (cols - c) ** 2) / (2 * 6.0 ** 2))  # noqa: E731
+    raw = np.zeros((4, 100, 100), np.float32)
+    raw[0] = bump(30, 30, 1.3) + bump(70, 70, 1.6)
+    raw[1] = 1.0  # cos 2 phi: angle 0
+    raw[3] = 0.1
+    maps = postprocess(raw)
+    best = detect_grasps(maps.quality, maps.angle_rad, maps.width_px, num_peaks=2)
+    assert [(g.center_row, g.center_col) for g in best] == [(70, 70), (30, 30)]

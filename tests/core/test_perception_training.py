@@ -95,7 +95,8 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
            f"output={best}", f"hydra.run.dir={run_dir}", "batch_size=2",
            "batches_per_epoch=2", "val_fraction=0.34", "num_threads=1", "seed=3",
            "epochs=5", "time_limit_min=0.0001",  # the time limit stops it after epoch 1
-           "max_val_images=2", "lr_schedule=cosine"]  # 2 of the 3 held-out images pick the best, 1 tests it
+           "max_val_images=2", "lr_schedule=cosine",  # 2 of the 3 held-out images pick the best, 1 tests it
+           "quality_activation=sigmoid"]
     done = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
 
@@ -110,6 +111,7 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
 
     card = json.loads(best.with_suffix(".json").read_text())
     assert card["network"] == "resunet" and card["input_size"] == SIZE
+    assert card["quality_activation"] == "sigmoid"
     assert card["data"]["recipes"] == [{"generator": "test box on a plane"}]
     assert len(card["data"]["val_shards"]) == 1 and len(card["data"]["train_shards"]) == 2
     assert not set(card["data"]["val_shards"]) & set(card["data"]["train_shards"])
@@ -150,6 +152,7 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
     depth, _ = _box_scene(np.random.default_rng(9))
     maps = predictor.predict(depth, np.array([[100.0, 0, 48], [0, 100.0, 48], [0, 0, 1]]))
     assert maps.quality.shape == (SIZE, SIZE) and np.all(np.isfinite(maps.quality))
+    assert predictor.network.quality_activation == "sigmoid" and maps.quality.max() < 1.0
 
 
 def test_validation_split_holds_a_test_set_back_from_model_selection():
@@ -226,6 +229,32 @@ def test_init_from_goes_on_from_the_checkpoint_and_keeps_held_out_shards_held_ou
     assert done.returncode != 0 and "was trained on 1 of this run's held-out shards" in done.stderr
 
 
+def test_sigmoid_quality_is_trained_by_log_loss_and_starts_at_the_base_rate():
+    torch = pytest.importorskip("torch")
+    from mvp_tasks.perception.training import init_quality_prior, loss_terms
+
+    g = torch.Generator().manual_seed(0)
+    target = torch.zeros(2, 4, 8, 8)
+    target[:, 0, 2:4, 2:5] = 1.0
+    target[:, 1:3] = torch.rand(2, 2, 8, 8, generator=g) * target[:, :1]
+    pred = torch.rand(2, 4, 8, 8, generator=g) * 0.98 + 0.01
+    mse, bce = loss_terms(pred, target, 10.0), loss_terms(pred, target, 10.0, "sigmoid")
+    p, t = pred[:, 0].double(), target[:, 0].double()
+    expected = -(t * p.log() + (1 - t) * (1 - p).log()).mean()
+    assert float(bce["quality"]) == pytest.approx(float(expected), rel=1e-5)
+    assert all(torch.equal(mse[k], bce[k]) for k in ("cos2phi", "sin2phi", "width"))
+    assert float(mse["quality"]) != pytest.approx(float(bce["quality"]))
+
+    net = build_network("resunet", "sigmoid").eval()
+    assert init_quality_prior(net, 0.03) == pytest.approx(np.log(0.03 / 0.97))
+    with torch.no_grad():
+        net.heads.weight.zero_()
+        out = net(torch.zeros(1, 1, 30, 30))
+    assert float(out[0, 0].mean()) == pytest.approx(0.03, rel=1e-5)
+    with pytest.raises(ValueError, match="quality_activation must be one of"):
+        TrainConfig(data_dir="d", output="o.pt", run_dir="r", quality_activation="softmax")
+
+
 def test_check_continuation_names_a_network_mismatch():
     from mvp_tasks.perception.training import check_continuation
     from mvp_tasks.perception.weights import WeightCard
@@ -234,5 +263,7 @@ def test_check_continuation_names_a_network_mismatch():
     with pytest.raises(ValueError, match="p.pt is a 'ggcnn2' checkpoint, but network='ggcnn'"):
         check_continuation(config, WeightCard(network="ggcnn2"), ["a.npz"])
     check_continuation(config, WeightCard(network="ggcnn", data={"train_shards": ["b.npz"]}), ["a.npz"])
+    with pytest.raises(ValueError, match="has quality_activation='sigmoid', but quality_activation='none'"):
+        check_continuation(config, WeightCard(network="ggcnn", quality_activation="sigmoid"), ["a.npz"])
     with pytest.raises(ValueError, match="init_from must be a .pt checkpoint"):
         TrainConfig(data_dir="d", output="o.pt", run_dir="r", init_from="x.hdf5")
