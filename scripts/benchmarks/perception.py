@@ -5,12 +5,13 @@ normalise), forward, post-processing, and the whole ``predict``; plus the plain 
 with transposed convolutions, in NCHW and channels-last, that the fast path replaces, and
 ``predict`` on one thread. Then ``predict`` (2 threads and 1) and forward of the other
 networks (``<network>_*``): GG-CNN2 and ResUNet, the network of the shipped default
-checkpoint.
+checkpoint, each with its shipped checkpoint's quality activation.
 The input is a 480 x 640 depth image of a bin-like scene with 5 % invalid pixels.
 """
 
 from __future__ import annotations
 
+import json
 import time
 
 import numpy as np
@@ -19,6 +20,7 @@ import torch
 from mvp_tasks.perception.ggcnn import GGCNNPredictor
 from mvp_tasks.perception.networks import GGCNN, build_network
 from mvp_tasks.perception.preprocessing import normalise_depth, postprocess
+from mvp_tasks.perception.weights import WeightCard, card_path, default_weights_path
 
 FRAMES_PER_REPEAT = 20
 THREADS = 2
@@ -37,6 +39,13 @@ def _scene(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     depth[rng.random(depth.shape) < 0.05] = np.nan
     K = np.array([[600.0, 0.0, w / 2], [0.0, 600.0, h / 2], [0.0, 0.0, 1.0]])
     return depth, K
+
+
+def _shipped_quality_activation(network: str) -> str:
+    """The quality activation of ``network``'s shipped checkpoint (its card), so each network
+    is timed as it ships."""
+    card = json.loads(card_path(default_weights_path(network)).read_text())
+    return WeightCard.from_dict(card).quality_activation
 
 
 def _median_ms(fn, frames: int) -> float:
@@ -107,7 +116,8 @@ def run(repeats: int) -> dict[str, float]:
     figures["predict_1_thread_ms"] = _predict_1_thread_ms(predictor, depth, K, frames)
 
     for name in OTHER_NETWORKS:
-        other = GGCNNPredictor.from_network(build_network(name).eval(), crop_size=300, out_size=300)
+        net = build_network(name, _shipped_quality_activation(name)).eval()
+        other = GGCNNPredictor.from_network(net, crop_size=300, out_size=300)
         _warm_up(other, depth, K)
         figures[f"{name}_predict_ms"] = _median_ms(lambda p=other: p.predict(depth, K), frames)
         figures[f"{name}_forward_ms"] = _median_ms(lambda p=other: p.forward(pre.depth_m), frames)
