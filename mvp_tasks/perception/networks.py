@@ -13,7 +13,9 @@ ResUNet (ours, :class:`ResUNet`): a small residual U-Net with a receptive field 
 the crop, for bins where a grasp is free or not depending on neighbours far from it.
 
 Every network maps (N, 1, H, W) normalised depth to (N, 4, H, W) raw outputs in the channel
-order of :data:`OUTPUT_CHANNELS`; no filtering and no width rescaling happens here.
+order of :data:`OUTPUT_CHANNELS`; no filtering and no width rescaling happens here. The
+quality output is linear (GG-CNN's) or, with ``build_network(name, "sigmoid")``, a
+probability (:data:`QUALITY_ACTIVATIONS`; the shipped ResUNet's).
 
 The authors released GG-CNN trained in Keras, whose "same" padding is asymmetric (the extra
 row/column goes to the bottom/right) and whose "same" transposed convolutions produce

@@ -3,7 +3,8 @@
 As GG-CNN (Morrison et al., RSS 2018, Sec. IV-C): the loss is the sum of the mean squared
 errors of the four outputs (Q, cos 2phi, sin 2phi, width / 150), optimised with Adam; an
 epoch is a fixed number of batches (the authors' ``batches_per_epoch``) so its cost does
-not grow with the data. Validation uses held-out *shards* (whole scenes) and reports the
+not grow with the data. With ``quality_activation="sigmoid"`` the quality term is a log-loss
+instead (:func:`loss_terms`). Validation uses held-out *shards* (whole scenes) and reports the
 loss and the rectangle IoU-accuracy of the top quality peak, computed after the same
 post-processing as at inference.
 """
