@@ -322,12 +322,16 @@ def build_network(name: str, quality_activation: str = "none") -> nn.Module:
     goes through ``quality_activation`` (see :data:`QUALITY_ACTIVATIONS`)."""
     if name not in NETWORKS:
         raise ValueError(f"network must be one of {sorted(NETWORKS)}, got {name!r}")
-    if quality_activation not in QUALITY_ACTIVATIONS:
-        raise ValueError(f"quality_activation must be one of {list(QUALITY_ACTIVATIONS)}, got "
-                         f"{quality_activation!r}")
+    check_quality_activation(quality_activation)
     net = NETWORKS[name]()
     net.quality_activation = quality_activation
     return net
+
+
+def check_quality_activation(value: str, field: str = "quality_activation") -> None:
+    """ValueError naming ``field`` unless ``value`` is one of :data:`QUALITY_ACTIVATIONS`."""
+    if value not in QUALITY_ACTIVATIONS:
+        raise ValueError(f"{field} must be one of {list(QUALITY_ACTIVATIONS)}, got {value!r}")
 
 
 def activate_quality(net: nn.Module, out: torch.Tensor) -> torch.Tensor:

@@ -25,8 +25,8 @@ from mvp_tasks.perception.dataset import GraspShardDataset, list_shards, split_s
 from mvp_tasks.perception.networks import (
     NETWORKS,
     OUTPUT_CHANNELS,
-    QUALITY_ACTIVATIONS,
     build_network,
+    check_quality_activation,
 )
 from mvp_tasks.perception.preprocessing import invalid_mask, postprocess
 from mvp_tasks.perception.runtime import retain_freed_memory
@@ -139,9 +139,7 @@ class TrainConfig:
     def __post_init__(self) -> None:
         if self.network not in NETWORKS:
             raise ValueError(f"network must be one of {sorted(NETWORKS)}, got {self.network!r}")
-        if self.quality_activation not in QUALITY_ACTIVATIONS:
-            raise ValueError(f"quality_activation must be one of {list(QUALITY_ACTIVATIONS)}, got "
-                             f"{self.quality_activation!r}")
+        check_quality_activation(self.quality_activation)
         for name in ("epochs", "batch_size"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)!r}")
@@ -345,11 +343,12 @@ def train(config: TrainConfig) -> dict:
                  parent_card.metrics.get("epoch"))
     elif config.init == "data":
         first = _epoch_indices(len(train_data), 4 * config.batch_size, np.random.default_rng(config.seed))
-        x0 = torch.stack([train_data[int(i)][0] for i in first]).contiguous(memory_format=torch.channels_last)
+        items = [train_data[int(i)] for i in first]
+        x0 = torch.stack([x for x, _ in items]).contiguous(memory_format=torch.channels_last)
         log.info("data-dependent init: hidden layers divided by %s",
                  ", ".join(f"{f:.3g}" for f in scale_to_data(net, x0)))
         if config.quality_activation == "sigmoid":
-            y0 = torch.stack([train_data[int(i)][1][0] for i in first])
+            y0 = torch.stack([y[0] for _, y in items])
             log.info("quality head bias: %.3f (the log-odds of the %.4f positive pixels)",
                      init_quality_prior(net, float(y0.mean())), float(y0.mean()))
     net.train()

@@ -16,7 +16,7 @@ from pathlib import Path
 import torch
 from torch import nn
 
-from mvp_tasks.perception.networks import NETWORKS, QUALITY_ACTIVATIONS, build_network
+from mvp_tasks.perception.networks import NETWORKS, build_network, check_quality_activation
 from mvp_tasks.perception.preprocessing import WIDTH_SCALE_PX
 
 CARD_FORMAT = "mvp_tasks.ggcnn-weights/1"
@@ -58,9 +58,7 @@ class WeightCard:
         if self.network not in NETWORKS:
             raise ValueError(f"WeightCard.network must be one of {sorted(NETWORKS)}, "
                              f"got {self.network!r}")
-        if self.quality_activation not in QUALITY_ACTIVATIONS:
-            raise ValueError(f"WeightCard.quality_activation must be one of "
-                             f"{list(QUALITY_ACTIVATIONS)}, got {self.quality_activation!r}")
+        check_quality_activation(self.quality_activation, "WeightCard.quality_activation")
         if self.input_size <= 0:
             raise ValueError(f"WeightCard.input_size must be > 0, got {self.input_size!r}")
 
@@ -81,6 +79,11 @@ def card_path(weights_path: str | Path) -> Path:
 def default_weights_path(network: str = DEFAULT_NETWORK) -> Path:
     """The shipped checkpoint of ``network`` (may not exist yet)."""
     return WEIGHTS_DIR / f"{network}_clutter.pt"
+
+
+def read_card(weights_path: str | Path) -> WeightCard:
+    """The card of a ``.pt`` checkpoint, without loading its weights."""
+    return WeightCard.from_dict(json.loads(card_path(weights_path).read_text()))
 
 
 def save_weights(net: nn.Module, path: str | Path, card: WeightCard) -> Path:
@@ -116,7 +119,7 @@ def load_weights(path: str | Path) -> tuple[nn.Module, WeightCard]:
     if not cpath.is_file():
         raise FileNotFoundError(f"GG-CNN weights {path} have no card {cpath}; a checkpoint "
                                 f"needs its pre-processing metadata beside it")
-    card = WeightCard.from_dict(json.loads(cpath.read_text()))
+    card = read_card(path)
     net = build_network(card.network, card.quality_activation)
     state = torch.load(path, map_location="cpu", weights_only=True)
     net.load_state_dict(state)

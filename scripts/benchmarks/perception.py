@@ -11,7 +11,6 @@ The input is a 480 x 640 depth image of a bin-like scene with 5 % invalid pixels
 
 from __future__ import annotations
 
-import json
 import time
 
 import numpy as np
@@ -20,7 +19,7 @@ import torch
 from mvp_tasks.perception.ggcnn import GGCNNPredictor
 from mvp_tasks.perception.networks import GGCNN, build_network
 from mvp_tasks.perception.preprocessing import normalise_depth, postprocess
-from mvp_tasks.perception.weights import WeightCard, card_path, default_weights_path
+from mvp_tasks.perception.weights import default_weights_path, read_card
 
 FRAMES_PER_REPEAT = 20
 THREADS = 2
@@ -39,13 +38,6 @@ def _scene(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     depth[rng.random(depth.shape) < 0.05] = np.nan
     K = np.array([[600.0, 0.0, w / 2], [0.0, 600.0, h / 2], [0.0, 0.0, 1.0]])
     return depth, K
-
-
-def _shipped_quality_activation(network: str) -> str:
-    """The quality activation of ``network``'s shipped checkpoint (its card), so each network
-    is timed as it ships."""
-    card = json.loads(card_path(default_weights_path(network)).read_text())
-    return WeightCard.from_dict(card).quality_activation
 
 
 def _median_ms(fn, frames: int) -> float:
@@ -116,8 +108,9 @@ def run(repeats: int) -> dict[str, float]:
     figures["predict_1_thread_ms"] = _predict_1_thread_ms(predictor, depth, K, frames)
 
     for name in OTHER_NETWORKS:
-        net = build_network(name, _shipped_quality_activation(name)).eval()
-        other = GGCNNPredictor.from_network(net, crop_size=300, out_size=300)
+        shipped = read_card(default_weights_path(name))  # time each network as it ships
+        other_net = build_network(name, shipped.quality_activation).eval()
+        other = GGCNNPredictor.from_network(other_net, crop_size=300, out_size=300)
         _warm_up(other, depth, K)
         figures[f"{name}_predict_ms"] = _median_ms(lambda p=other: p.predict(depth, K), frames)
         figures[f"{name}_forward_ms"] = _median_ms(lambda p=other: p.forward(pre.depth_m), frames)
