@@ -13,7 +13,8 @@
 
 Prints one JSON object. ``--breakdown`` adds why the top grasps miss (``classify_grasp``:
 poor overlap, wrong angle, or off every label), the top-5 accuracy, and the accuracy per
-camera-height band. ``--write-card`` records the ``test`` figures in the checkpoint's
+camera-height band. ``--precision bf16`` runs the forward passes in bfloat16 autocast, as
+``perception.precision=bf16`` does at inference. ``--write-card`` records the ``test`` figures in the checkpoint's
 card (what ``scripts/train_ggcnn.py`` does at the end of a run).
 """
 
@@ -29,6 +30,7 @@ import numpy as np
 import torch
 
 from mvp_tasks.perception.dataset import GraspShardDataset, list_shards
+from mvp_tasks.perception.runtime import PRECISIONS, autocast
 from mvp_tasks.perception.training import (
     card_metrics,
     held_out_metrics,
@@ -48,6 +50,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--images", default="test", choices=IMAGES)
     parser.add_argument("--batch-size", type=int, default=8)
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--precision", default="fp32", choices=PRECISIONS,
+                        help="arithmetic of the forward passes (default: fp32)")
     parser.add_argument("--breakdown", action="store_true",
                         help="also say why the top grasps miss, the top-5 accuracy and the accuracy per camera height")
     parser.add_argument("--write-card", action="store_true",
@@ -55,6 +59,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.write_card and args.images != "test":
         parser.error(f"--write-card records test figures: needs --images test, got {args.images!r}")
+    if args.write_card and args.precision != "fp32":
+        parser.error(f"--write-card records the fp32 figures training records: needs --precision "
+                     f"fp32, got {args.precision!r}")
     torch.set_num_threads(args.threads)
 
     net, card = load_weights(args.weights)
@@ -82,15 +89,17 @@ def main(argv: list[str] | None = None) -> int:
                    "held_out": np.arange(len(data))}[args.images]
     if not len(indices):
         parser.error(f"--images {args.images}: no images (the training scored every held-out one)")
-    if args.breakdown:  # one forward pass gives both the figures and the breakdown
-        report = breakdown(net, data, paths, indices, args.batch_size)
-        scored = sum(report["outcomes"].values())
-        accuracy = report["outcomes"]["hit"] / scored if scored else float("nan")
-        metrics = card_metrics(args.images, report.pop("loss"), accuracy, scored)
-    else:
-        metrics = held_out_metrics(net, data, indices, args.batch_size, prefix=args.images)
+    with autocast(args.precision):
+        if args.breakdown:  # one forward pass gives both the figures and the breakdown
+            report = breakdown(net, data, paths, indices, args.batch_size)
+            scored = sum(report["outcomes"].values())
+            accuracy = report["outcomes"]["hit"] / scored if scored else float("nan")
+            metrics = card_metrics(args.images, report.pop("loss"), accuracy, scored)
+        else:
+            metrics = held_out_metrics(net, data, indices, args.batch_size, prefix=args.images)
     result = {"weights": args.weights, "network": card.network, "images": args.images,
-              "shards": len(paths), "images_evaluated": int(len(indices)), **metrics}
+              "precision": args.precision, "shards": len(paths),
+              "images_evaluated": int(len(indices)), **metrics}
     if args.breakdown:
         result["breakdown"] = report
     print(json.dumps(result, indent=2))

@@ -20,6 +20,7 @@ num_threads: 2
 init: data                    # data: rescale hidden layers to unit spread on a training batch (LSUV); glorot: Keras default
 time_limit_min: null          # stop after the first epoch ending past this (minutes); null: run all epochs
 quality_activation: none      # none: GG-CNN's linear quality head (MSE) | sigmoid: a probability (log-loss)
+precision: fp32               # fp32 | bf16: bfloat16 autocast forward (about 2x faster on CPUs with AMX; validation stays fp32)
 init_from: null               # a .pt checkpoint of the same network to go on training from (same data_dir, seed, val_fraction)
 
 hydra:

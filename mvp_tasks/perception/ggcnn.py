@@ -41,7 +41,7 @@ from mvp_tasks.perception.preprocessing import (
     postprocess,
     preprocess_depth,
 )
-from mvp_tasks.perception.runtime import retain_freed_memory
+from mvp_tasks.perception.runtime import autocast, check_precision, retain_freed_memory
 from mvp_tasks.perception.weights import (
     DEFAULT_NETWORK,
     WeightCard,
@@ -145,14 +145,16 @@ class GGCNNPredictor:
     card's ``input_size``). ``num_threads`` sets torch's (process-wide) CPU threads.
     ``sigma_*``: the post-processing Gaussian filters, output pixels. ``retain_heap``:
     keep freed memory in the process heap (glibc ``mallopt``, process-wide), which halves
-    the per-frame time on the CPU; see :mod:`.runtime`.
+    the per-frame time on the CPU; see :mod:`.runtime`. ``precision``: ``"fp32"`` or
+    ``"bf16"``, the forward pass in bfloat16 autocast (faster only where
+    :func:`~.runtime.native_bf16`; the post-processing stays float32).
     Weights load here, never at import; a missing file raises ``FileNotFoundError``.
     """
 
     def __init__(self, weights: str | None = None, network: str | None = None, crop_size: int = 300,
                  out_size: int = 300, num_threads: int | None = None, device: str = "cpu",
                  sigma_quality: float = 2.0, sigma_angle: float = 1.0,
-                 sigma_width: float = 1.0, retain_heap: bool = True) -> None:
+                 sigma_width: float = 1.0, retain_heap: bool = True, precision: str = "fp32") -> None:
         if network is not None and network not in NETWORKS:
             raise ValueError(f"network must be null or one of {sorted(NETWORKS)}, got {network!r}")
         if weights is None:
@@ -171,24 +173,24 @@ class GGCNNPredictor:
             raise ValueError(f"weights {path} are for network {card.network!r} but "
                              f"network={network!r}")
         self._configure(net, card, crop_size, out_size, num_threads, device,
-                        (sigma_quality, sigma_angle, sigma_width), retain_heap, str(path))
+                        (sigma_quality, sigma_angle, sigma_width), retain_heap, str(path), precision)
 
     @classmethod
     def from_network(cls, net: nn.Module, card: WeightCard | None = None, crop_size: int = 300,
                      out_size: int = 300, num_threads: int | None = None, device: str = "cpu",
                      sigmas: tuple[float, float, float] = (2.0, 1.0, 1.0),
-                     retain_heap: bool = True) -> GGCNNPredictor:
+                     retain_heap: bool = True, precision: str = "fp32") -> GGCNNPredictor:
         """A predictor around an in-memory network (e.g. random weights for benchmarks)."""
         self = cls.__new__(cls)
         card = card or WeightCard(network=getattr(net, "name", "ggcnn"), input_size=out_size,
                                   quality_activation=getattr(net, "quality_activation", "none"))
         self._configure(net, card, crop_size, out_size, num_threads, device, sigmas,
-                        retain_heap, None)
+                        retain_heap, None, precision)
         return self
 
     def _configure(self, net: nn.Module, card: WeightCard, crop_size: int, out_size: int,
                    num_threads: int | None, device: str, sigmas: tuple[float, float, float],
-                   retain_heap: bool, weights_path: str | None) -> None:
+                   retain_heap: bool, weights_path: str | None, precision: str) -> None:
         for name, value in (("crop_size", crop_size), ("out_size", out_size)):
             if not isinstance(value, (int, np.integer)) or value <= 0:
                 raise ValueError(f"{name} must be a positive integer, got {value!r}")
@@ -202,6 +204,9 @@ class GGCNNPredictor:
             if not isinstance(num_threads, (int, np.integer)) or num_threads < 1:
                 raise ValueError(f"num_threads must be None or an integer >= 1, got {num_threads!r}")
             torch.set_num_threads(int(num_threads))
+        check_precision(precision)
+        if precision == "bf16" and torch.device(device).type != "cpu":
+            raise ValueError(f"precision='bf16' is for device='cpu', got device={device!r}")
         if any(not np.isfinite(s) or s < 0 for s in sigmas):
             raise ValueError(f"sigma_quality/angle/width must be finite and >= 0, got {sigmas}")
         self.card = card
@@ -209,6 +214,7 @@ class GGCNNPredictor:
         self.device = torch.device(device)
         self.sigmas = tuple(float(s) for s in sigmas)
         self.weights_path = weights_path
+        self.precision = precision
         self.network = inference_network(net).to(self.device)
         if retain_heap and self.device.type == "cpu":
             retain_freed_memory()
@@ -220,9 +226,9 @@ class GGCNNPredictor:
     def forward(self, depth_m: np.ndarray) -> np.ndarray:
         """Raw network outputs (4, H, W) for a pre-processed depth map (metres)."""
         x = torch.from_numpy(normalise_depth(depth_m))[None, None].to(self.device)
-        with torch.inference_mode():
+        with torch.inference_mode(), autocast(self.precision):
             out = self.network(x.contiguous(memory_format=torch.channels_last))[0]
-            return out.contiguous().cpu().numpy()
+            return out.float().contiguous().cpu().numpy()
 
     def predict(self, depth_m: np.ndarray, K: np.ndarray) -> GraspPrediction:
         """Grasp maps for one depth image (metres, NaN or 0 where invalid).

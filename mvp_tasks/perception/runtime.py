@@ -1,5 +1,11 @@
-"""Process-wide CPU runtime settings that make GG-CNN inference and training fast.
+"""CPU runtime settings that make GG-CNN inference and training fast.
 
+**Precision.** A forward pass runs in float32, or in bfloat16 autocast (convolutions in
+bfloat16 with float32 accumulation; weights stay float32): on CPUs with AMX or AVX512-BF16
+a ResUNet training step takes half the time and a 300 x 300 inference frame under half.
+Elsewhere oneDNN emulates bfloat16 and it is slower than float32 (:func:`native_bf16`).
+
+**Memory.** Process-wide.
 GG-CNN's last layers allocate ~25 MB of temporaries per 300 x 300 frame (GBs per training
 step). glibc's malloc serves blocks that large with fresh ``mmap`` pages, or trims them
 back to the OS when they are freed, so every frame page-faults and zeroes them again:
@@ -13,6 +19,9 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import functools
+from contextlib import AbstractContextManager
+
+import torch
 
 _M_TRIM_THRESHOLD = -1
 _M_MMAP_MAX = -4
@@ -45,3 +54,28 @@ def retain_freed_memory(use_mmap: bool = True) -> bool:
             mallopt(_M_TRIM_THRESHOLD, TRIM_THRESHOLD_BYTES))
     return bool(mallopt(_M_MMAP_MAX, 0)) and bool(
         mallopt(_M_TRIM_THRESHOLD, MAX_TRIM_THRESHOLD_BYTES))
+
+
+#: Arithmetic of a network's forward pass (see the module docstring).
+PRECISIONS = ("fp32", "bf16")
+
+
+def check_precision(value: str, field: str = "precision") -> str:
+    """``value`` if it names one of :data:`PRECISIONS`, else a ``ValueError`` naming ``field``."""
+    if value not in PRECISIONS:
+        raise ValueError(f"{field} must be one of {list(PRECISIONS)}, got {value!r}")
+    return value
+
+
+@functools.cache
+def native_bf16() -> bool:
+    """Whether this CPU computes bfloat16 in hardware (AMX tiles or AVX512-BF16)."""
+    try:
+        return bool(torch.cpu._is_amx_tile_supported() or torch.cpu._is_avx512_bf16_supported())
+    except AttributeError:  # older torch: no probe, assume emulation
+        return False
+
+
+def autocast(precision: str) -> AbstractContextManager:
+    """The autocast context of a forward pass in ``precision`` (a no-op for ``"fp32"``)."""
+    return torch.autocast("cpu", dtype=torch.bfloat16, enabled=check_precision(precision) == "bf16")

@@ -29,7 +29,7 @@ from mvp_tasks.perception.networks import (
     check_quality_activation,
 )
 from mvp_tasks.perception.preprocessing import invalid_mask, postprocess
-from mvp_tasks.perception.runtime import retain_freed_memory
+from mvp_tasks.perception.runtime import autocast, check_precision, retain_freed_memory
 from mvp_tasks.perception.targets import (
     GRASP_OUTCOMES,
     GraspRect,
@@ -113,7 +113,9 @@ class TrainConfig:
     held-out shards must be held out from its training too (:func:`check_continuation`).
     ``quality_activation``: ``"none"`` (GG-CNN: a linear quality head, trained by MSE like
     the other outputs) or ``"sigmoid"`` (quality is a probability, trained by log-loss; see
-    :func:`loss_terms`).
+    :func:`loss_terms`). ``precision``: the training forward pass's arithmetic
+    (:data:`~mvp_tasks.perception.runtime.PRECISIONS`; the loss, weights and Adam stay float32;
+    validation runs in float32).
     """
 
     data_dir: str
@@ -135,6 +137,7 @@ class TrainConfig:
     time_limit_min: float | None = None
     init_from: str | None = None
     quality_activation: str = "none"
+    precision: str = "fp32"
 
     def __post_init__(self) -> None:
         if self.network not in NETWORKS:
@@ -151,6 +154,7 @@ class TrainConfig:
             raise ValueError(f"init must be one of {list(INITS)}, got {self.init!r}")
         if self.time_limit_min is not None and not self.time_limit_min > 0:
             raise ValueError(f"time_limit_min must be None or > 0, got {self.time_limit_min!r}")
+        check_precision(self.precision)
         if self.lr_schedule not in LR_SCHEDULES:
             raise ValueError(f"lr_schedule must be one of {list(LR_SCHEDULES)}, got {self.lr_schedule!r}")
         if not self.lr > 0:
@@ -220,8 +224,9 @@ def _epoch_indices(n: int, count: int, rng: np.random.Generator) -> np.ndarray:
 
 
 def _forward_batches(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray, batch_size: int):
-    """Yield (image indices, raw outputs (B, 4, S, S) tensor, targets tensor) on unaugmented
-    images ``indices``, with ``net`` in eval mode and no gradients; training mode after."""
+    """Yield (image indices, raw float32 outputs (B, 4, S, S) tensor, targets tensor) on
+    unaugmented images ``indices``, with ``net`` in eval mode and no gradients; training mode
+    after. The forward runs in float32 unless the caller is in a bfloat16 ``autocast``."""
     net.eval()
     try:
         with torch.inference_mode():
@@ -229,7 +234,7 @@ def _forward_batches(net: torch.nn.Module, data: GraspShardDataset, indices: np.
                 batch = [int(i) for i in indices[start:start + batch_size]]
                 items = [data[i] for i in batch]
                 x = torch.stack([it[0] for it in items]).contiguous(memory_format=torch.channels_last)
-                yield batch, net(x), torch.stack([it[1] for it in items])
+                yield batch, net(x).float(), torch.stack([it[1] for it in items])
     finally:
         net.train()
 
@@ -370,7 +375,9 @@ def train(config: TrainConfig) -> dict:
             items = [train_data[int(i)] for i in order[start:start + config.batch_size]]
             x = torch.stack([it[0] for it in items]).contiguous(memory_format=torch.channels_last)
             y = torch.stack([it[1] for it in items])
-            terms = loss_terms(net(x), y, config.positive_weight, config.quality_activation)
+            with autocast(config.precision):
+                out = net(x)
+            terms = loss_terms(out.float(), y, config.positive_weight, config.quality_activation)
             loss = sum(terms.values())
             for group in optimiser.param_groups:
                 group["lr"] = learning_rate(config, step, total_steps)

@@ -5,7 +5,8 @@ normalise), forward, post-processing, and the whole ``predict``; plus the plain 
 with transposed convolutions, in NCHW and channels-last, that the fast path replaces, and
 ``predict`` on one thread. Then ``predict`` (2 threads and 1) and forward of the other
 networks (``<network>_*``): GG-CNN2 and ResUNet, the network of the shipped default
-checkpoint, each with its shipped checkpoint's quality activation.
+checkpoint, each with its shipped checkpoint's quality activation; on CPUs with native
+bfloat16 (AMX or AVX512-BF16), also their ``predict`` with ``precision="bf16"``.
 The input is a 480 x 640 depth image of a bin-like scene with 5 % invalid pixels.
 """
 
@@ -19,6 +20,7 @@ import torch
 from mvp_tasks.perception.ggcnn import GGCNNPredictor
 from mvp_tasks.perception.networks import GGCNN, build_network
 from mvp_tasks.perception.preprocessing import normalise_depth, postprocess
+from mvp_tasks.perception.runtime import native_bf16
 from mvp_tasks.perception.weights import default_weights_path, read_card
 
 FRAMES_PER_REPEAT = 20
@@ -115,4 +117,9 @@ def run(repeats: int) -> dict[str, float]:
         figures[f"{name}_predict_ms"] = _median_ms(lambda p=other: p.predict(depth, K), frames)
         figures[f"{name}_forward_ms"] = _median_ms(lambda p=other: p.forward(pre.depth_m), frames)
         figures[f"{name}_predict_1_thread_ms"] = _predict_1_thread_ms(other, depth, K, frames)
+        if native_bf16():
+            fast = GGCNNPredictor.from_network(other_net, crop_size=300, out_size=300, precision="bf16")
+            _warm_up(fast, depth, K)
+            figures[f"{name}_predict_bf16_ms"] = _median_ms(lambda p=fast: p.predict(depth, K), frames)
+            figures[f"{name}_predict_bf16_1_thread_ms"] = _predict_1_thread_ms(fast, depth, K, frames)
     return figures

@@ -96,7 +96,7 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
            "batches_per_epoch=2", "val_fraction=0.34", "num_threads=1", "seed=3",
            "epochs=5", "time_limit_min=0.0001",  # the time limit stops it after epoch 1
            "max_val_images=2", "lr_schedule=cosine",  # 2 of the 3 held-out images pick the best, 1 tests it
-           "quality_activation=sigmoid"]
+           "quality_activation=sigmoid", "precision=bf16"]
     done = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
 
@@ -116,6 +116,7 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
     assert len(card["data"]["val_shards"]) == 1 and len(card["data"]["train_shards"]) == 2
     assert not set(card["data"]["val_shards"]) & set(card["data"]["train_shards"])
     assert card["training"]["seed"] == 3 and card["metrics"]["epoch"] == 1
+    assert card["training"]["precision"] == "bf16"
     assert card["metrics"]["test_images_scored"] == 1
     assert card["metrics"]["test_iou_accuracy"] in (0.0, 1.0)
 
@@ -253,6 +254,8 @@ def test_sigmoid_quality_is_trained_by_log_loss_and_starts_at_the_base_rate():
     assert float(out[0, 0].mean()) == pytest.approx(0.03, rel=1e-5)
     with pytest.raises(ValueError, match="quality_activation must be one of"):
         TrainConfig(data_dir="d", output="o.pt", run_dir="r", quality_activation="softmax")
+    with pytest.raises(ValueError, match=r"precision must be one of \['fp32', 'bf16'\], got 'fp16'"):
+        TrainConfig(data_dir="d", output="o.pt", run_dir="r", precision="fp16")
 
 
 def test_check_continuation_names_a_network_mismatch():
