@@ -165,6 +165,7 @@ class GraspShardDataset(Dataset):
         self._grasps: list[np.ndarray] = [s.grasps_of(i) for s in shards
                                           for i in range(s.num_images)]
         self.metadata = [s.metadata for s in shards]
+        self._shard_of = np.repeat(np.arange(len(shards)), [s.num_images for s in shards])
         self.augment, self.seed, self.epoch = augment, int(seed), 0
         self.width_scale_px = width_scale_px
 
@@ -181,6 +182,23 @@ class GraspShardDataset(Dataset):
     def labels(self, index: int) -> list[GraspRect]:
         """The labelled grasps of image ``index`` as rectangles, unaugmented."""
         return [GraspRect.from_row(g) for g in self._grasps[index]]
+
+    def gripper_jaw_px(self, index: int, row: float, col: float) -> float | None:
+        """The gripper's jaw in pixels at pixel (row, col) of image ``index``, drawn as the
+        labels draw theirs: ``jaw_length_m * f / z``, with z the inpainted depth there and f
+        the focal length in shard pixels. None when the shard does not record its camera
+        (``K``, ``crop``) and the recipe's ``labels.jaw_length_m``
+        (scripts/make_grasp_dataset.py does)."""
+        meta = self.metadata[self._shard_of[index]]
+        try:
+            jaw_m = float(meta["recipe"]["labels"]["jaw_length_m"])
+            f_px = float(meta["K"][0][0]) * self.image_size / float(meta["crop"]["size"])
+        except (KeyError, TypeError, IndexError):
+            return None
+        depth = inpaint_depth(self.depth_m[index])
+        r = int(np.clip(round(row), 0, self.image_size - 1))
+        c = int(np.clip(round(col), 0, self.image_size - 1))
+        return jaw_m * f_px / float(depth[r, c])
 
     def network_input(self, index: int) -> np.ndarray:
         """(S, S) normalised input of image ``index``, unaugmented."""

@@ -282,7 +282,10 @@ def miss_breakdown(net: torch.nn.Module, data: GraspShardDataset, indices: np.nd
     (:data:`~mvp_tasks.perception.targets.GRASP_OUTCOMES` -> count; ``no_grasp`` for images
     with no peak over the threshold), ``top_k_accuracy`` (some of the best ``num_peaks``
     grasps matches), ``iou_accuracy_label_jaw`` (the top grasp scored with the labels' jaw,
-    ``grasp_matches(..., jaw="label")``), ``images`` (the labelled image indices) and
+    ``grasp_matches(..., jaw="label")``), ``iou_accuracy_gripper_jaw`` (the top grasp drawn
+    with the gripper's jaw at its own depth, as the labels are drawn:
+    :meth:`~.dataset.GraspShardDataset.gripper_jaw_px`; None where the shards do not record
+    the camera), ``images`` (the labelled image indices) and
     ``per_image`` (the top grasp's outcome of each). ``outcomes["hit"] / len(images)`` is
     :func:`evaluate`'s IoU-accuracy.
     """
@@ -292,10 +295,16 @@ def miss_breakdown(net: torch.nn.Module, data: GraspShardDataset, indices: np.nd
     top_k_hits = sum(any(grasp_matches(g, labels) for g in found) for _, labels, found in scored)
     label_jaw_hits = sum(bool(found) and grasp_matches(found[0], labels, jaw="label")
                          for _, labels, found in scored)
+    gripper_jaws = [data.gripper_jaw_px(i, found[0].center_row, found[0].center_col) if found else 0.0
+                    for i, _, found in scored]
+    gripper_jaw_hits = (None if any(j is None for j in gripper_jaws) else
+                        sum(bool(found) and grasp_matches(replace(found[0], length_px=jaw), labels)
+                            for (_, labels, found), jaw in zip(scored, gripper_jaws)))
     counts = {name: per_image.count(name) for name in (*GRASP_OUTCOMES, "no_grasp")}
     share = (lambda hits: hits / len(images)) if images else (lambda hits: float("nan"))
     return {"loss": loss, "outcomes": counts, "top_k": num_peaks,
             "top_k_accuracy": share(top_k_hits), "iou_accuracy_label_jaw": share(label_jaw_hits),
+            "iou_accuracy_gripper_jaw": None if gripper_jaw_hits is None else share(gripper_jaw_hits),
             "images": images, "per_image": per_image}
 
 

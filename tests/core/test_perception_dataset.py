@@ -115,3 +115,18 @@ def test_dataset_augmentation_is_seeded_by_epoch(tmp_path):
     a.set_epoch(1)
     changed = any(not torch.equal(a[i][0], b[i][0]) for i in range(8))
     assert same and changed
+
+
+def test_gripper_jaw_is_drawn_at_the_depth_like_the_labels(tmp_path):
+    depth, grasps = _shard_arrays(np.random.default_rng(3), n=2, size=48)
+    depth[1, 20, 30] = 0.4
+    camera = {"K": [[300.0, 0.0, 48.0], [0.0, 300.0, 48.0], [0.0, 0.0, 1.0]], "crop": {"size": 96}}
+    recipe = {**META["recipe"], "labels": {"jaw_length_m": 0.02}}
+    write_shard(tmp_path / "a.npz", depth, grasps, META)  # no camera recorded
+    write_shard(tmp_path / "b.npz", depth, grasps, {**META, **camera, "recipe": recipe})
+    data = GraspShardDataset(sorted(list_shards(tmp_path)))
+    assert data.gripper_jaw_px(1, 20.0, 30.0) is None
+    # image 3 is shard b's image 1; the 96 px crop was resized to 48 px: f = 150 shard px
+    assert data.gripper_jaw_px(3, 20.2, 29.8) == pytest.approx(0.02 * 150.0 / 0.4)
+    z = inpaint_depth(depth[0])[1, 1]  # a hole: the inpainted depth, as the network saw it
+    assert data.gripper_jaw_px(2, 1.0, 1.0) == pytest.approx(0.02 * 150.0 / z, rel=1e-6)

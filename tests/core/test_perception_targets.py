@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -103,6 +105,14 @@ def test_grasp_matches_can_score_with_the_labels_jaw():
     assert not grasp_matches(GraspRect(50, 50, np.deg2rad(40), 40, 4), [label], jaw="label")
     with pytest.raises(ValueError, match=r"jaw must be one of \['predicted', 'label'\], got 'gripper'"):
         grasp_matches(flat, [label], jaw="gripper")
+
+
+def test_only_the_labels_own_jaw_lets_a_perfect_prediction_score_iou_one():
+    # a 2 cm wide object grasped with the Panda's 2 cm jaw, seen from ~0.4 m: 22 x 22 px
+    label = GraspRect(50, 50, 0.3, 22, 22)
+    authors = GraspRect(50, 50, 0.3, 22, 11)  # detect_grasps' jaw: width / 2
+    assert rect_iou(authors, label) == pytest.approx(0.5)
+    assert rect_iou(replace(authors, length_px=label.length_px), label) == pytest.approx(1.0)
 
 
 def test_classify_grasp_says_why_a_grasp_misses():

@@ -143,6 +143,7 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
     assert figures["all_loss"] == pytest.approx(plain["all_loss"], rel=1e-6)
     assert figures["breakdown"]["top_k_accuracy"] >= figures["all_iou_accuracy"]
     assert 0.0 <= figures["breakdown"]["iou_accuracy_label_jaw"] <= 1.0
+    assert figures["breakdown"]["iou_accuracy_gripper_jaw"] is None  # these shards record no camera
     done = subprocess.run(evaluate + ["--images=val", "--write-card"], capture_output=True,
                           text=True, timeout=300)
     assert done.returncode == 2 and "--write-card records test figures" in done.stderr
