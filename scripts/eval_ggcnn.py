@@ -12,10 +12,12 @@
   (for weights trained elsewhere, such as the authors').
 
 Prints one JSON object. ``--breakdown`` adds why the top grasps miss (``classify_grasp``:
-poor overlap, wrong angle, or off every label), the top-5 accuracy, and the accuracy per
-camera-height band. ``--precision bf16`` runs the forward passes in bfloat16 autocast, as
-``perception.precision=bf16`` does at inference. ``--write-card`` records the ``test`` figures in the checkpoint's
-card (what ``scripts/train_ggcnn.py`` does at the end of a run).
+poor overlap, wrong angle, or off every label), the top-5 accuracy, the accuracy per
+camera-height band, and the accuracy with the predicted rectangle drawn with the gripper's
+jaw as the labels are (``<images>_iou_accuracy_gripper_jaw``). ``--precision bf16`` runs the
+forward passes in bfloat16 autocast, as ``perception.precision=bf16`` does at inference.
+``--write-card`` records the ``test`` figures in the checkpoint's card (what
+``scripts/train_ggcnn.py`` does at the end of a run).
 """
 
 from __future__ import annotations
@@ -95,6 +97,8 @@ def main(argv: list[str] | None = None) -> int:
             scored = sum(report["outcomes"].values())
             accuracy = report["outcomes"]["hit"] / scored if scored else float("nan")
             metrics = card_metrics(args.images, report.pop("loss"), accuracy, scored)
+            if report["iou_accuracy_gripper_jaw"] is not None:  # a card figure too
+                metrics[f"{args.images}_iou_accuracy_gripper_jaw"] = report["iou_accuracy_gripper_jaw"]
         else:
             metrics = held_out_metrics(net, data, indices, args.batch_size, prefix=args.images)
     result = {"weights": args.weights, "network": card.network, "images": args.images,

@@ -11,5 +11,5 @@ device: cpu
 sigma_quality: 2.0            # post-processing Gaussian filters, output pixels
 sigma_angle: 1.0
 sigma_width: 1.0
-precision: fp32               # fp32 | bf16: the forward pass in bfloat16 autocast (CPU; fast where it has AMX or AVX512-BF16)
+precision: auto               # auto: bf16 where the CPU has AMX or AVX512-BF16, else fp32 | fp32 | bf16 (the forward pass in bfloat16 autocast)
 retain_heap: true             # keep freed memory in the heap (process-wide): ~2x faster frames

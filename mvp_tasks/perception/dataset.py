@@ -183,18 +183,30 @@ class GraspShardDataset(Dataset):
         """The labelled grasps of image ``index`` as rectangles, unaugmented."""
         return [GraspRect.from_row(g) for g in self._grasps[index]]
 
+    def _jaw_focal(self, index: int) -> tuple[float, float] | None:
+        """(the recipe's jaw in metres, the focal length in shard pixels) of image ``index``'s
+        shard, or None where it does not record them."""
+        meta = self.metadata[self._shard_of[index]]
+        try:
+            return (float(meta["recipe"]["labels"]["jaw_length_m"]),
+                    float(meta["K"][0][0]) * self.image_size / float(meta["crop"]["size"]))
+        except (KeyError, TypeError, IndexError):
+            return None
+
+    def knows_gripper_jaw(self, index: int) -> bool:
+        """Whether :meth:`gripper_jaw_px` can draw the jaw in image ``index``."""
+        return self._jaw_focal(index) is not None
+
     def gripper_jaw_px(self, index: int, row: float, col: float) -> float | None:
         """The gripper's jaw in pixels at pixel (row, col) of image ``index``, drawn as the
         labels draw theirs: ``jaw_length_m * f / z``, with z the inpainted depth there and f
         the focal length in shard pixels. None when the shard does not record its camera
         (``K``, ``crop``) and the recipe's ``labels.jaw_length_m``
         (scripts/make_grasp_dataset.py does)."""
-        meta = self.metadata[self._shard_of[index]]
-        try:
-            jaw_m = float(meta["recipe"]["labels"]["jaw_length_m"])
-            f_px = float(meta["K"][0][0]) * self.image_size / float(meta["crop"]["size"])
-        except (KeyError, TypeError, IndexError):
+        jaw = self._jaw_focal(index)
+        if jaw is None:
             return None
+        jaw_m, f_px = jaw
         depth = inpaint_depth(self.depth_m[index])
         r = int(np.clip(round(row), 0, self.image_size - 1))
         c = int(np.clip(round(col), 0, self.image_size - 1))

@@ -295,11 +295,10 @@ def miss_breakdown(net: torch.nn.Module, data: GraspShardDataset, indices: np.nd
     top_k_hits = sum(any(grasp_matches(g, labels) for g in found) for _, labels, found in scored)
     label_jaw_hits = sum(bool(found) and grasp_matches(found[0], labels, jaw="label")
                          for _, labels, found in scored)
-    gripper_jaws = [data.gripper_jaw_px(i, found[0].center_row, found[0].center_col) if found else 0.0
-                    for i, _, found in scored]
-    gripper_jaw_hits = (None if any(j is None for j in gripper_jaws) else
-                        sum(bool(found) and grasp_matches(replace(found[0], length_px=jaw), labels)
-                            for (_, labels, found), jaw in zip(scored, gripper_jaws)))
+    gripper_jaw_hits = (sum(bool(found) and grasp_matches(replace(found[0], length_px=data.gripper_jaw_px(
+                                i, found[0].center_row, found[0].center_col)), labels)
+                            for i, labels, found in scored)
+                        if all(data.knows_gripper_jaw(i) for i in images) else None)
     counts = {name: per_image.count(name) for name in (*GRASP_OUTCOMES, "no_grasp")}
     share = (lambda hits: hits / len(images)) if images else (lambda hits: float("nan"))
     return {"loss": loss, "outcomes": counts, "top_k": num_peaks,

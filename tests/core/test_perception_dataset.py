@@ -126,6 +126,7 @@ def test_gripper_jaw_is_drawn_at_the_depth_like_the_labels(tmp_path):
     write_shard(tmp_path / "b.npz", depth, grasps, {**META, **camera, "recipe": recipe})
     data = GraspShardDataset(sorted(list_shards(tmp_path)))
     assert data.gripper_jaw_px(1, 20.0, 30.0) is None
+    assert not data.knows_gripper_jaw(1) and data.knows_gripper_jaw(3)
     # image 3 is shard b's image 1; the 96 px crop was resized to 48 px: f = 150 shard px
     assert data.gripper_jaw_px(3, 20.2, 29.8) == pytest.approx(0.02 * 150.0 / 0.4)
     z = inpaint_depth(depth[0])[1, 1]  # a hole: the inpainted depth, as the network saw it

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from mvp_tasks.perception.ggcnn import GGCNNPredictor
+from mvp_tasks.perception.runtime import native_bf16
 from mvp_tasks.perception.weights import DEFAULT_NETWORK, default_weights_path
 from mvp_tasks.sensors.camera import intrinsics_from_fov
 
@@ -61,15 +62,11 @@ def test_quality_peaks_on_a_long_box_across_its_narrow_side(predictor):
     assert 15.0 < width_px < 80.0
 
 
-def test_quality_peaks_on_a_short_box_at_one_of_its_two_grasps(predictor, request):
+def test_quality_peaks_on_a_short_box_at_one_of_its_two_grasps(predictor):
     """40 x 60 px (3.7 x 5.5 cm): both sides fit the 7.2 cm opening, so 90 deg and 0 deg are
     both grasps. A network that regresses cos 2 phi and sin 2 phi can average the two into a
-    diagonal that is neither; the shipped ResUNet does (44 deg) on this scene, an isolated box
-    on a plane with no bin, unlike its training piles (on held-out piles it is the network with
-    the fewest wrong-angle misses, weights/README.md)."""
-    if predictor.card.network == "resunet":  # strict: a checkpoint that gets it right must say so
-        request.applymarker(pytest.mark.xfail(strict=True, reason="the shipped ResUNet averages the "
-                                              "two grasp angles of an isolated short box (44 deg)"))
+    diagonal that is neither: the sigmoid-head ResUNet shipped before 2026-12-15 (evening) did
+    (44 deg); the one shipped since picks 94 deg, near the box's right end."""
     (row, col), angle_deg, _ = _peak(predictor, _box_on_a_plane(slice(220, 260), slice(290, 350)))
     assert 220 <= row < 260 and 290 <= col < 350
     assert min(_angle_off_deg(angle_deg, 90.0), _angle_off_deg(angle_deg, 0.0)) < 35.0
@@ -90,5 +87,7 @@ def test_bf16_inference_agrees_with_fp32_on_the_shipped_resunet():
     assert not np.array_equal(bf16.quality, ref.quality)  # it did run in bfloat16
     assert np.abs(bf16.quality - ref.quality).max() < 0.05  # bfloat16 keeps 8 bits of mantissa
     assert np.argmax(bf16.quality) == np.argmax(ref.quality)
-    with pytest.raises(ValueError, match=r"precision must be one of \['fp32', 'bf16'\], got 'fp16'"):
+    with pytest.raises(ValueError, match=r"precision must be one of \['fp32', 'bf16', 'auto'\], got 'fp16'"):
         GGCNNPredictor(network="resunet", precision="fp16")
+    auto = GGCNNPredictor(network="resunet", num_threads=1, precision="auto")
+    assert auto.precision == ("bf16" if native_bf16() else "fp32")
