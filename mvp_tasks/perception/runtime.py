@@ -2,12 +2,12 @@
 
 **Precision.** A forward pass runs in float32, or in bfloat16 autocast (convolutions in
 bfloat16 with float32 accumulation; weights stay float32): on CPUs with AMX or AVX512-BF16
-a ResUNet training step takes half the time and a 300 x 300 inference frame under half.
-Elsewhere oneDNN emulates bfloat16 and it is slower than float32 (:func:`native_bf16`).
+a ResUNet training step takes half the time, and a 300 x 300 ``predict`` about a third less
+(scripts/bench.py perception). Elsewhere oneDNN emulates bfloat16, slower than float32
+(:func:`native_bf16`).
 
-**Memory.** Process-wide.
-GG-CNN's last layers allocate ~25 MB of temporaries per 300 x 300 frame (GBs per training
-step). glibc's malloc serves blocks that large with fresh ``mmap`` pages, or trims them
+**Memory** (process-wide). GG-CNN's last layers allocate ~25 MB of temporaries per 300 x 300
+frame (GBs per training step). glibc's malloc serves blocks that large with fresh ``mmap`` pages, or trims them
 back to the OS when they are freed, so every frame page-faults and zeroes them again:
 about half of a ~13 ms forward on 2 cores, and ~40 % of the CPU time of a training step.
 Keeping freed blocks in the heap (``mallopt``) removes that cost. The settings are
