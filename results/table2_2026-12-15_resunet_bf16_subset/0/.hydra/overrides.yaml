@@ -1,0 +1,4 @@
+- variant=single_view
+- experiment=table2
+- experiment.piles=6
+- sensor=d435_crop
