@@ -29,7 +29,12 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset
 
-from mvp_tasks.perception.preprocessing import WIDTH_SCALE_PX, inpaint_depth, normalise_depth
+from mvp_tasks.perception.preprocessing import (
+    WIDTH_SCALE_PX,
+    inpaint_depth,
+    invalid_mask,
+    normalise_depth,
+)
 from mvp_tasks.perception.targets import GraspRect, draw_targets
 
 SHARD_FORMAT = "mvp_tasks.grasp-shard/1"
@@ -199,18 +204,20 @@ class GraspShardDataset(Dataset):
 
     def gripper_jaw_px(self, index: int, row: float, col: float) -> float | None:
         """The gripper's jaw in pixels at pixel (row, col) of image ``index``, drawn as the
-        labels draw theirs: ``jaw_length_m * f / z``, with z the inpainted depth there and f
-        the focal length in shard pixels. None when the shard does not record its camera
+        labels draw theirs: ``jaw_length_m * f / z``, with z the depth there (inpainted, as
+        the network saw it, where the sensor gave none) and f the focal length in shard pixels. None when the shard does not record its camera
         (``K``, ``crop``) and the recipe's ``labels.jaw_length_m``
         (scripts/make_grasp_dataset.py does)."""
         jaw = self._jaw_focal(index)
         if jaw is None:
             return None
         jaw_m, f_px = jaw
-        depth = inpaint_depth(self.depth_m[index])
         r = int(np.clip(round(row), 0, self.image_size - 1))
         c = int(np.clip(round(col), 0, self.image_size - 1))
-        return jaw_m * f_px / float(depth[r, c])
+        z = self.depth_m[index, r, c]
+        if invalid_mask(z):  # a hole: only then is the image inpainted
+            z = inpaint_depth(self.depth_m[index])[r, c]
+        return jaw_m * f_px / float(z)
 
     def network_input(self, index: int) -> np.ndarray:
         """(S, S) normalised input of image ``index``, unaugmented."""

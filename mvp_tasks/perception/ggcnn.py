@@ -41,7 +41,7 @@ from mvp_tasks.perception.preprocessing import (
     postprocess,
     preprocess_depth,
 )
-from mvp_tasks.perception.runtime import PRECISIONS, autocast, native_bf16, retain_freed_memory
+from mvp_tasks.perception.runtime import autocast, resolve_precision, retain_freed_memory
 from mvp_tasks.perception.weights import (
     DEFAULT_NETWORK,
     WeightCard,
@@ -148,7 +148,8 @@ class GGCNNPredictor:
     the per-frame time on the CPU; see :mod:`.runtime`. ``precision``: ``"fp32"``,
     ``"bf16"`` (the forward pass in bfloat16 autocast, faster only where
     :func:`~.runtime.native_bf16`; the post-processing stays float32) or ``"auto"``
-    (bf16 where the CPU has native bfloat16, else fp32); ``self.precision`` is the one used.
+    (bf16 where the CPU has native bfloat16, else fp32: :func:`~.runtime.resolve_precision`);
+    ``self.precision`` is the one used.
     Weights load here, never at import; a missing file raises ``FileNotFoundError``.
     """
 
@@ -205,12 +206,7 @@ class GGCNNPredictor:
             if not isinstance(num_threads, (int, np.integer)) or num_threads < 1:
                 raise ValueError(f"num_threads must be None or an integer >= 1, got {num_threads!r}")
             torch.set_num_threads(int(num_threads))
-        if precision not in (*PRECISIONS, "auto"):
-            raise ValueError(f"precision must be one of {[*PRECISIONS, 'auto']}, got {precision!r}")
-        if precision == "auto":
-            precision = "bf16" if torch.device(device).type == "cpu" and native_bf16() else "fp32"
-        if precision == "bf16" and torch.device(device).type != "cpu":
-            raise ValueError(f"precision='bf16' is for device='cpu', got device={device!r}")
+        precision = resolve_precision(precision, device)
         if any(not np.isfinite(s) or s < 0 for s in sigmas):
             raise ValueError(f"sigma_quality/angle/width must be finite and >= 0, got {sigmas}")
         self.card = card

@@ -60,10 +60,10 @@ def retain_freed_memory(use_mmap: bool = True) -> bool:
 PRECISIONS = ("fp32", "bf16")
 
 
-def check_precision(value: str, field: str = "precision") -> str:
-    """``value`` if it names one of :data:`PRECISIONS`, else a ``ValueError`` naming ``field``."""
-    if value not in PRECISIONS:
-        raise ValueError(f"{field} must be one of {list(PRECISIONS)}, got {value!r}")
+def check_precision(value: str, field: str = "precision", choices: tuple[str, ...] = PRECISIONS) -> str:
+    """``value`` if it is one of ``choices``, else a ``ValueError`` naming ``field``."""
+    if value not in choices:
+        raise ValueError(f"{field} must be one of {list(choices)}, got {value!r}")
     return value
 
 
@@ -74,6 +74,19 @@ def native_bf16() -> bool:
         return bool(torch.cpu._is_amx_tile_supported() or torch.cpu._is_avx512_bf16_supported())
     except AttributeError:  # older torch: no probe, assume emulation
         return False
+
+
+def resolve_precision(value: str, device: str = "cpu") -> str:
+    """The precision a forward pass on ``device`` runs in, for a configured ``value``: one of
+    :data:`PRECISIONS`, or ``"auto"`` (bf16 on a CPU with :func:`native_bf16`, else fp32).
+    bfloat16 autocast is set up for the CPU only."""
+    check_precision(value, choices=(*PRECISIONS, "auto"))
+    on_cpu = torch.device(device).type == "cpu"
+    if value == "auto":
+        return "bf16" if on_cpu and native_bf16() else "fp32"
+    if value == "bf16" and not on_cpu:
+        raise ValueError(f"precision='bf16' is for device='cpu', got device={device!r}")
+    return value
 
 
 def autocast(precision: str) -> AbstractContextManager:

@@ -274,6 +274,17 @@ def evaluate(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray,
     return loss, (hits / len(scored) if scored else float("nan")), len(scored)
 
 
+def _gripper_jaw_hit(data: GraspShardDataset, index: int, labels: list[GraspRect],
+                     found: list[GraspRect]) -> bool:
+    """Whether image ``index``'s top grasp, drawn with the gripper's jaw at its own depth
+    (:meth:`~.dataset.GraspShardDataset.gripper_jaw_px`), matches a label."""
+    if not found:
+        return False
+    top = found[0]
+    jaw = data.gripper_jaw_px(index, top.center_row, top.center_col)
+    return grasp_matches(replace(top, length_px=jaw), labels)
+
+
 def miss_breakdown(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray, batch_size: int,
                    num_peaks: int = 5) -> dict:
     """Why the top grasps miss, on the labelled images among ``indices`` (one forward pass).
@@ -295,9 +306,7 @@ def miss_breakdown(net: torch.nn.Module, data: GraspShardDataset, indices: np.nd
     top_k_hits = sum(any(grasp_matches(g, labels) for g in found) for _, labels, found in scored)
     label_jaw_hits = sum(bool(found) and grasp_matches(found[0], labels, jaw="label")
                          for _, labels, found in scored)
-    gripper_jaw_hits = (sum(bool(found) and grasp_matches(replace(found[0], length_px=data.gripper_jaw_px(
-                                i, found[0].center_row, found[0].center_col)), labels)
-                            for i, labels, found in scored)
+    gripper_jaw_hits = (sum(_gripper_jaw_hit(data, i, labels, found) for i, labels, found in scored)
                         if all(data.knows_gripper_jaw(i) for i in images) else None)
     counts = {name: per_image.count(name) for name in (*GRASP_OUTCOMES, "no_grasp")}
     share = (lambda hits: hits / len(images)) if images else (lambda hits: float("nan"))

@@ -403,3 +403,15 @@ def test_keras_import_rejects_a_missing_or_foreign_file(tmp_path):
         f.attrs["model_config"] = '{"config": {"layers": []}}'
     with pytest.raises(ValueError, match="not a GG-CNN"):
         load_keras_ggcnn(tmp_path / "empty.hdf5")
+
+
+def test_resolve_precision_names_the_choices_and_keeps_bf16_on_the_cpu():
+    from mvp_tasks.perception.runtime import native_bf16, resolve_precision
+
+    assert resolve_precision("fp32") == "fp32" and resolve_precision("bf16") == "bf16"
+    assert resolve_precision("auto") == ("bf16" if native_bf16() else "fp32")
+    assert resolve_precision("auto", "cuda") == "fp32"
+    with pytest.raises(ValueError, match=r"precision='bf16' is for device='cpu', got device='cuda'"):
+        resolve_precision("bf16", "cuda")
+    with pytest.raises(ValueError, match=r"precision must be one of \['fp32', 'bf16', 'auto'\], got 'half'"):
+        resolve_precision("half")
