@@ -16,6 +16,10 @@ poor overlap, wrong angle, or off every label), the top-5 accuracy, the accuracy
 camera-height band, and the accuracy with the predicted rectangle drawn with the gripper's
 jaw as the labels are (``<images>_iou_accuracy_gripper_jaw``). ``--precision bf16`` runs the
 forward passes in bfloat16 autocast, as ``perception.precision=bf16`` does at inference.
+``--oracle`` scores the images' own target maps instead of the network's outputs (through the
+same post-processing and peak search): the metric's ceiling on these labels, what a network
+that reproduced its training targets exactly would score. ``--weights`` then only names the
+card whose test images to use; the loss, 0 by construction, is left out.
 ``--write-card`` records the ``test`` figures in the checkpoint's card (what
 ``scripts/train_ggcnn.py`` does at the end of a run).
 """
@@ -56,6 +60,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="arithmetic of the forward passes (default: fp32)")
     parser.add_argument("--breakdown", action="store_true",
                         help="also say why the top grasps miss, the top-5 accuracy and the accuracy per camera height")
+    parser.add_argument("--oracle", action="store_true",
+                        help="score the target maps instead of the network: the labels' own ceiling")
     parser.add_argument("--write-card", action="store_true",
                         help="record the test figures in the checkpoint's card (.pt only)")
     args = parser.parse_args(argv)
@@ -64,9 +70,13 @@ def main(argv: list[str] | None = None) -> int:
     if args.write_card and args.precision != "fp32":
         parser.error(f"--write-card records the fp32 figures training records: needs --precision "
                      f"fp32, got {args.precision!r}")
+    if args.write_card and args.oracle:
+        parser.error("--write-card records the checkpoint's figures: it cannot go with --oracle")
     torch.set_num_threads(args.threads)
 
     net, card = load_weights(args.weights)
+    if args.oracle:
+        net = None  # training._forward_batches: the targets stand in for the outputs
     shards = {p.name: p for p in list_shards(args.data_dir)}
     if args.images == "all":
         paths = sorted(shards.values())
@@ -101,7 +111,10 @@ def main(argv: list[str] | None = None) -> int:
                 metrics[f"{args.images}_iou_accuracy_gripper_jaw"] = report["iou_accuracy_gripper_jaw"]
         else:
             metrics = held_out_metrics(net, data, indices, args.batch_size, prefix=args.images)
+    if args.oracle:
+        metrics.pop(f"{args.images}_loss")
     result = {"weights": args.weights, "network": card.network, "images": args.images,
+              "scored": "target maps (--oracle)" if args.oracle else "network outputs",
               "precision": args.precision, "shards": len(paths),
               "images_evaluated": int(len(indices)), **metrics}
     if args.breakdown:

@@ -223,20 +223,29 @@ def _epoch_indices(n: int, count: int, rng: np.random.Generator) -> np.ndarray:
     return np.concatenate([rng.permutation(n) for _ in range(passes)])[:count]
 
 
-def _forward_batches(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray, batch_size: int):
+def _forward_batches(net: torch.nn.Module | None, data: GraspShardDataset, indices: np.ndarray,
+                     batch_size: int):
     """Yield (image indices, raw float32 outputs (B, 4, S, S) tensor, targets tensor) on
     unaugmented images ``indices``, with ``net`` in eval mode and no gradients; training mode
-    after. The forward runs in float32 unless the caller is in a bfloat16 ``autocast``."""
-    net.eval()
+    after. The forward runs in float32 unless the caller is in a bfloat16 ``autocast``.
+    ``net=None``: the targets stand in for the outputs, which scores the labels themselves
+    (the metric's ceiling on these images: a network that reproduced its targets exactly)."""
+    if net is not None:
+        net.eval()
     try:
         with torch.inference_mode():
             for start in range(0, len(indices), batch_size):
                 batch = [int(i) for i in indices[start:start + batch_size]]
                 items = [data[i] for i in batch]
+                y = torch.stack([it[1] for it in items])
+                if net is None:
+                    yield batch, y, y
+                    continue
                 x = torch.stack([it[0] for it in items]).contiguous(memory_format=torch.channels_last)
-                yield batch, net(x).float(), torch.stack([it[1] for it in items])
+                yield batch, net(x).float(), y
     finally:
-        net.train()
+        if net is not None:
+            net.train()
 
 
 def top_grasps(raw: np.ndarray, data: GraspShardDataset, index: int, num_peaks: int = 1) -> list[GraspRect]:
@@ -246,7 +255,7 @@ def top_grasps(raw: np.ndarray, data: GraspShardDataset, index: int, num_peaks: 
     return detect_grasps(maps.quality, maps.angle_rad, maps.width_px, num_peaks=num_peaks)
 
 
-def _score(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray, batch_size: int,
+def _score(net: torch.nn.Module | None, data: GraspShardDataset, indices: np.ndarray, batch_size: int,
            num_peaks: int = 1) -> tuple[float, list[tuple[int, list[GraspRect], list[GraspRect]]]]:
     """(mean loss over ``indices``, (index, labels, best ``num_peaks`` grasps) of each labelled
     image) in one forward pass."""
@@ -262,7 +271,7 @@ def _score(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray, b
     return sum(losses) / max(len(indices), 1), scored
 
 
-def evaluate(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray,
+def evaluate(net: torch.nn.Module | None, data: GraspShardDataset, indices: np.ndarray,
              batch_size: int) -> tuple[float, float, int]:
     """(mean loss, IoU-accuracy, images scored) on unaugmented images ``indices``.
 
@@ -285,9 +294,10 @@ def _gripper_jaw_hit(data: GraspShardDataset, index: int, labels: list[GraspRect
     return grasp_matches(replace(top, length_px=jaw), labels)
 
 
-def miss_breakdown(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray, batch_size: int,
+def miss_breakdown(net: torch.nn.Module | None, data: GraspShardDataset, indices: np.ndarray, batch_size: int,
                    num_peaks: int = 5) -> dict:
-    """Why the top grasps miss, on the labelled images among ``indices`` (one forward pass).
+    """Why the top grasps miss, on the labelled images among ``indices`` (one forward pass;
+    ``net=None`` scores the target maps instead, see :func:`_forward_batches`).
 
     Returns ``loss`` (:func:`evaluate`'s), ``outcomes``
     (:data:`~mvp_tasks.perception.targets.GRASP_OUTCOMES` -> count; ``no_grasp`` for images
@@ -468,7 +478,7 @@ def validation_split(n: int, max_val_images: int | None, rng: np.random.Generato
     return val_idx, np.setdiff1d(np.arange(n), val_idx)
 
 
-def held_out_metrics(net: torch.nn.Module, data: GraspShardDataset, indices: np.ndarray,
+def held_out_metrics(net: torch.nn.Module | None, data: GraspShardDataset, indices: np.ndarray,
                      batch_size: int, prefix: str = "test") -> dict:
     """Card metrics of ``net`` on images ``indices``: ``<prefix>_loss``, ``_iou_accuracy``,
     ``_images_scored`` (the labelled ones)."""

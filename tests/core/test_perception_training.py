@@ -147,6 +147,35 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
     done = subprocess.run(evaluate + ["--images=val", "--write-card"], capture_output=True,
                           text=True, timeout=300)
     assert done.returncode == 2 and "--write-card records test figures" in done.stderr
+    # --oracle scores the target maps: every box's own label is found, the network is not run
+    done = subprocess.run(evaluate + ["--images=all", "--breakdown", "--oracle"], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    ceiling = json.loads(done.stdout)
+    assert ceiling["scored"] == "target maps (--oracle)" and "all_loss" not in ceiling
+    assert ceiling["all_images_scored"] == 9 and ceiling["all_iou_accuracy"] == 1.0
+    assert ceiling["breakdown"]["outcomes"]["hit"] == 9
+    assert figures["scored"] == "network outputs"
+    done = subprocess.run(evaluate + ["--oracle", "--write-card"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2 and "cannot go with --oracle" in done.stderr
+
+    # scripts/average_checkpoints.py: the mean of the run's epochs, scored as training scores
+    average = [sys.executable, str(REPO / "scripts" / "average_checkpoints.py"), f"--run-dir={run_dir}",
+               "--threads=1", "--bn-batches=2"]
+    mean_path = tmp_path / "mean.pt"
+    done = subprocess.run(average + ["--epochs=1-9", f"--output={mean_path}"], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    summary = json.loads(done.stdout)
+    assert summary["checkpoints"] == 1 and summary["test_images_scored"] == 1
+    assert summary["val_images_scored"] == 2 and summary["test_iou_accuracy"] in (0.0, 1.0)
+    mean_card = json.loads(mean_path.with_suffix(".json").read_text())
+    assert mean_card["training"]["averaged_epochs"] == [1] and mean_card["training"]["bn_batches"] == 2
+    assert mean_card["metrics"]["test_loss"] == pytest.approx(summary["test_loss"])
+    for bad, message in (("--epochs=9-1", "FIRST <= LAST"), ("--epochs=5-9", "no checkpoints")):
+        done = subprocess.run(average + [bad, f"--output={mean_path}"], capture_output=True, text=True,
+                              timeout=300)
+        assert done.returncode == 2 and message in done.stderr, done.stderr
 
     from mvp_tasks.perception.ggcnn import GGCNNPredictor
 
