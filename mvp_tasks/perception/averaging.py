@@ -60,7 +60,7 @@ def reestimate_batch_norm(net: nn.Module, batches: Iterator[torch.Tensor]) -> in
     """Replace ``net``'s batch-norm running statistics by their cumulative average over
     ``batches`` (train-mode forwards, no gradients); ``net`` is left in eval mode. Returns the
     number of batch-norm layers."""
-    layers = sum(isinstance(m, nn.modules.batchnorm._BatchNorm) for m in net.modules())
+    layers = sum(isinstance(m, (nn.BatchNorm1d, nn.BatchNorm2d, nn.BatchNorm3d)) for m in net.modules())
     with torch.no_grad():
         torch.optim.swa_utils.update_bn(batches, net)
     net.eval()
