@@ -19,12 +19,11 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-import numpy as np
 import torch
 
 from mvp_tasks.perception.averaging import average_checkpoints
 from mvp_tasks.perception.dataset import GraspShardDataset, list_shards
-from mvp_tasks.perception.training import held_out_metrics, validation_split
+from mvp_tasks.perception.training import card_validation_split, held_out_metrics
 from mvp_tasks.perception.weights import card_path, read_card, save_weights
 
 
@@ -70,8 +69,7 @@ def main(argv: list[str] | None = None) -> int:
     net, card = average_checkpoints(paths, train, args.bn_batches, batch, args.seed)
 
     held_out = GraspShardDataset([shards[n] for n in card.data["val_shards"]], augment=False)
-    val_idx, test_idx = validation_split(len(held_out), card.training.get("max_val_images"),
-                                         np.random.default_rng(card.training.get("seed", 0)))
+    val_idx, test_idx = card_validation_split(card, len(held_out))
     metrics = held_out_metrics(net, held_out, val_idx, batch, prefix="val")
     if len(test_idx):
         metrics.update(held_out_metrics(net, held_out, test_idx, batch, prefix="test"))

@@ -39,9 +39,9 @@ from mvp_tasks.perception.dataset import GraspShardDataset, list_shards
 from mvp_tasks.perception.runtime import PRECISIONS, autocast
 from mvp_tasks.perception.training import (
     card_metrics,
+    card_validation_split,
     held_out_metrics,
     miss_breakdown,
-    validation_split,
 )
 from mvp_tasks.perception.weights import card_path, default_weights_path, load_weights, save_weights
 
@@ -94,9 +94,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.images == "all":
         indices = np.arange(len(data))
     else:
-        training = card.training
-        val_idx, test_idx = validation_split(len(data), training.get("max_val_images"),
-                                             np.random.default_rng(training.get("seed", 0)))
+        val_idx, test_idx = card_validation_split(card, len(data))
         indices = {"test": test_idx, "val": val_idx,
                    "held_out": np.arange(len(data))}[args.images]
     if not len(indices):

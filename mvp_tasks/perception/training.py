@@ -361,7 +361,7 @@ def train(config: TrainConfig) -> dict:
                                           config.seed)
     train_data = GraspShardDataset(train_paths, augment=config.augment, seed=config.seed)
     val_data = GraspShardDataset(val_paths, augment=False)
-    val_idx, test_idx = validation_split(len(val_data), config.max_val_images, rng)
+    val_idx, test_idx = validation_split(len(val_data), config.max_val_images, rng)  # rng's first draw
     log.info("train: %d images in %d shards; held out: %d images in %d shards (%d score epochs, "
              "%d test the best)", len(train_data), len(train_paths), len(val_data),
              len(val_paths), len(val_idx), len(test_idx))
@@ -476,6 +476,14 @@ def validation_split(n: int, max_val_images: int | None, rng: np.random.Generato
         return np.arange(n), np.zeros(0, np.int64)
     val_idx = np.sort(rng.choice(n, max_val_images, replace=False))
     return val_idx, np.setdiff1d(np.arange(n), val_idx)
+
+
+def card_validation_split(card: WeightCard, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(selection, test) indices of the ``n`` held-out images of ``card``'s run, as its
+    :func:`train` drew them: :func:`validation_split` is the first draw of the run's seeded
+    generator."""
+    return validation_split(n, card.training.get("max_val_images"),
+                            np.random.default_rng(card.training.get("seed", 0)))
 
 
 def held_out_metrics(net: torch.nn.Module | None, data: GraspShardDataset, indices: np.ndarray,
