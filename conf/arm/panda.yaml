@@ -22,6 +22,6 @@ gripper_speed_mps: 0.1        # rate of change of the opening
 collision_force_n: 50.0       # robot vs bins/ground: abort the motion ("collision")
 contact_stop_force_n: 20.0    # the descent stops on pressing an object this hard
 settle_timeout_s: 1.0
-avoid_walls: true             # raise grasps so that the 20 cm hand clears the bin walls
-wall_clearance_m: 0.005
+avoid_walls: true             # raise grasps so that the 20 cm hand and its fingers clear walls, floor and surface
+wall_clearance_m: 0.005       # above the walls and the floor
 seed: 0                       # start-jitter stream; the pick loop reseeds it per pile

@@ -4,8 +4,11 @@ piles: 1
 seed: 0                       # pile seeds derive from it: every configuration sees the same piles
 max_attempts: null            # null: 2 x the pile's objects
 max_consecutive_failures: 5
-min_quality: 0.1              # no grasp of at least this quality ends the pile
+min_quality: 0.1              # no pickable cell of at least this quality ends the pile
 max_reach_steps: 200          # 20 s of reaching at 10 Hz: a policy that never stops is cut off
 grasp_depth_m: 0.02           # the TCP goes this far below the observed surface at the grasp
+grasp_candidates: 100         # the map's best cells checked, best first, for one the hand clears (1: the best as it is)
+min_grip_depth_m: 0.005       # ... raised to clear walls and surface, the fingertips still reach this far below it
+judge_grasps: false           # true: grasp_valid against the pile's ground-truth grasps (~1 s per attempt)
 record_video: false           # true: videos/pileNNN.mp4 (overview + wrist depth)
 torch_threads: 1              # fixed for reproducible GG-CNN outputs

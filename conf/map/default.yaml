@@ -12,3 +12,6 @@ spec:
 edge_cells: 4              # border rings best_grasp never picks (2 cm past the bin's walls)
 failure_sigma_m: 0.01      # Gaussian blacklisted around a failed grasp
 failure_decay: 0.5         # the failure map halves at each new failure (authors' code)
+selection: observed        # rank cells by their observations' mean quality (Eq. 2, no prior) | prior (authors' code)
+min_observations: 5        # observed: a cell needs this many observations to be picked ...
+min_width_m: 0.005         # ... and a mean width of at least this (floor pixels have ~0)

@@ -17,12 +17,13 @@ class ContactReading:
 
     ``fixture_force_n``: the largest force between a robot link and a fixture (bin walls and
     floors, the ground), with that link's name in ``fixture_link``; ``object_force_n``: the
-    largest between a robot link and an object; ``left_objects`` / ``right_objects``: the
+    largest between a robot link and an object; ``fixture_name`` the fixture of the largest; ``left_objects`` / ``right_objects``: the
     indices of the objects each finger presses on (over ``touch_force_n``).
     """
 
     fixture_force_n: float = 0.0
     fixture_link: str = ""
+    fixture_name: str = ""
     object_force_n: float = 0.0
     left_objects: frozenset[int] = frozenset()
     right_objects: frozenset[int] = frozenset()
@@ -45,7 +46,7 @@ class ContactMonitor:
         self.objects = {name: i for i, name in enumerate(object_names)}
 
     def read(self, contacts, dt_s: float) -> ContactReading:
-        fixture_force, fixture_link, object_force = 0.0, "", 0.0
+        fixture_force, fixture_link, fixture_name, object_force = 0.0, "", "", 0.0
         left, right = set(), set()
         for c in contacts:
             a, b = c.bodies[0].entity.name, c.bodies[1].entity.name
@@ -65,7 +66,7 @@ class ContactMonitor:
             force = float(np.linalg.norm(impulse)) / dt_s
             if is_fixture:
                 if force > fixture_force:
-                    fixture_force, fixture_link = force, link
+                    fixture_force, fixture_link, fixture_name = force, link, other
                 continue
             object_force = max(object_force, force)
             if force < self.touch_force_n:
@@ -74,4 +75,5 @@ class ContactMonitor:
                 left.add(index)
             elif link == self.right:
                 right.add(index)
-        return ContactReading(fixture_force, fixture_link, object_force, frozenset(left), frozenset(right))
+        return ContactReading(fixture_force, fixture_link, fixture_name, object_force, frozenset(left),
+                              frozenset(right))

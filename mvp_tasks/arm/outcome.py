@@ -45,7 +45,10 @@ class GraspOutcome:
     contact force between the robot and the bins or the ground during the attempt;
     ``depth_raised_m``: how far the grasp was raised to keep the fingertips off the floor
     (``min_tcp_height_m``) and the hand above the bin walls;
-    ``detail``: a few words on a failure.
+    ``detail``: a few words on a failure; ``phase``: where the attempt ended ("plan",
+    "pregrasp", "descent", "close", "lift", "transport", "release"); for a collision
+    ``struck_link`` and ``struck_fixture`` name the robot link and the fixture (bin wall or
+    floor, ground) that met over ``collision_force_n``.
     """
 
     reason: str
@@ -57,6 +60,9 @@ class GraspOutcome:
     peak_fixture_force_n: float = 0.0
     depth_raised_m: float = 0.0
     detail: str = ""
+    phase: str = ""
+    struck_link: str = ""
+    struck_fixture: str = ""
     success: bool = field(init=False)
 
     def __post_init__(self) -> None:

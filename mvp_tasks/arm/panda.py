@@ -22,6 +22,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from mvp_tasks.arm.clearance import (
+    ExecutableChoice,
+    HandShape,
+    HeightField,
+    choose_executable,
+    footprint_samples,
+    lowest_tcp_height,
+)
 from mvp_tasks.arm.contacts import ContactMonitor, ContactReading
 from mvp_tasks.arm.kinematics import DifferentialIK, interpolate_poses, rotation_z
 from mvp_tasks.arm.outcome import FollowResult, GraspOutcome
@@ -75,9 +83,10 @@ class PandaArm:
     aborts the motion (``"collision"``); ``contact_stop_force_n``: the descent stops when
     the robot presses an object this hard (as a real arm's contact threshold would), and
     the gripper closes there; ``settle_timeout_s``: how long a motion may take to converge
-    after its trajectory (else ``"timeout"``); ``avoid_walls``: raise a grasp whose hand
-    (the Panda hand is ~20 cm long along the finger axis) would reach over a bin wall until
-    the hand clears the wall top by ``wall_clearance_m``; ``seed``: the start jitter's stream.
+    after its trajectory (else ``"timeout"``); ``avoid_walls``: raise a grasp until the hand
+    and the fingers at their opening (the Panda hand is ~20 cm long along the finger axis) clear
+    the bin walls and the floor by ``wall_clearance_m`` and the observed surface it is given
+    (``arm.clearance``); ``seed``: the start jitter's stream.
     """
 
     def __init__(self, env=None, speed_mps: float = 0.1, control_period_s: float = 0.1,
@@ -188,7 +197,6 @@ class PandaArm:
                                        links[index("panda_leftfinger")].entity.name,
                                        links[index("panda_rightfinger")].entity.name,
                                        fixtures, [a._objs[0].name for a in env.objects])
-        self._hand_points_tcp = self._rigid_hand_points(links)
         self._bin_half_m = env.BIN_INNER_M / 2
         self._wall_top_m = env.BIN_WALL_HEIGHT_M
         q = self._qpos()
@@ -197,14 +205,18 @@ class PandaArm:
         self._speeds = np.zeros(len(q))
         self._camera_ref = self._ik_camera.forward(q)
         self._home_camera_rotation = self._ik_camera.forward(np.concatenate([HOME_QPOS, q[_N_ARM:]]))[:3, :3]
+        self._hand = self._hand_shape(links)
 
-    def _rigid_hand_points(self, links) -> np.ndarray:
-        """Vertices (N, 3) of the collision shapes fixed to the hand (fingers aside), in the TCP frame."""
+    def _hand_shape(self, links) -> HandShape:
+        """The hand's footprint (:class:`HandShape`) from its collision shapes, fingers at their current opening."""
         tcp_inv = np.linalg.inv(self._tcp_link.entity_pose.to_transformation_matrix())
+        R0 = self.tcp_rotation(0.0)  # world offsets of a grasp at angle 0: finger axis along +x
         rigid = ("panda_link7", "panda_link8", "panda_hand", "camera_base_link", "camera_link")
-        points = []
+        fingers = ("panda_leftfinger", "panda_rightfinger")
+        parts = {"rigid": ([], []), "finger": ([], []), "side": []}
         for link in links:
-            if not link.name.endswith(rigid):
+            is_finger = link.name.endswith(fingers)
+            if not (is_finger or link.name.endswith(rigid)):
                 continue
             T_link = tcp_inv @ link.entity_pose.to_transformation_matrix()
             for shape in link.get_collision_shapes():
@@ -215,20 +227,37 @@ class PandaArm:
                 else:
                     continue
                 T = T_link @ shape.local_pose.to_transformation_matrix()
-                points.append(v @ T[:3, :3].T + T[:3, 3])
-        return np.concatenate(points)
+                world = (v @ T[:3, :3].T + T[:3, 3]) @ R0.T
+                xy, dz = footprint_samples(world)
+                key = "finger" if is_finger else "rigid"
+                parts[key][0].append(xy)
+                parts[key][1].append(dz)
+                if is_finger:
+                    parts["side"].append(np.full(len(xy), np.sign(world[:, 0].mean())))
+        return HandShape(np.concatenate(parts["rigid"][0]), np.concatenate(parts["rigid"][1]),
+                         np.concatenate(parts["finger"][0]), np.concatenate(parts["finger"][1]),
+                         np.concatenate(parts["side"]), self.opening_m)
 
-    def wall_clear_tcp_height_m(self, tcp_rotation: np.ndarray, xy) -> float:
-        """The lowest TCP height at which the hand, at this yaw and xy, clears the pick bin's walls.
+    @property
+    def hand_shape(self) -> HandShape:
+        """The hand's footprint seen from above (see :mod:`mvp_tasks.arm.clearance`)."""
+        self._bind()
+        return self._hand
 
-        Only the parts of the hand that reach beyond the bin's inner square need to be above
-        the wall top (+ ``wall_clearance_m``); -inf when the hand fits inside the bin.
-        """
-        offsets = self._hand_points_tcp @ np.asarray(tcp_rotation).T
-        outside = np.any(np.abs(offsets[:, :2] + np.asarray(xy)) > self._bin_half_m - _WALL_MARGIN_M, axis=1)
-        if not np.any(outside):
-            return -np.inf
-        return float(self._wall_top_m + self.wall_clearance_m - offsets[outside, 2].min())
+    def walls(self, heights_m: np.ndarray | None = None, origin_xy=(0.0, 0.0), cell_m: float = 0.005
+              ) -> HeightField:
+        """The pick bin's walls and floor, with an observed surface ``heights_m`` inside if given."""
+        self._bind()
+        return HeightField(self._bin_half_m, self._wall_top_m, _WALL_MARGIN_M, (0.0, 0.0), heights_m,
+                           tuple(origin_xy), cell_m)
+
+    def lowest_tcp_height(self, angle_rad: float, xy, opening_m: float, surface: HeightField | None = None
+                          ) -> float:
+        """The lowest TCP height at which the hand at this yaw, xy and opening clears ``surface``
+        (default: the bin's walls and floor) and ``min_tcp_height_m``."""
+        field = self.walls() if surface is None else surface
+        return max(self.min_tcp_height_m, lowest_tcp_height(self.hand_shape, field, xy, angle_rad, opening_m,
+                                                            self.wall_clearance_m))
 
     # ------------------------------------------------------------------ state
 
@@ -415,7 +444,7 @@ class PandaArm:
                 self._peak_fixture_force_n = max(self._peak_fixture_force_n, reading.fixture_force_n)
                 if watch_fixtures and reading.fixture_force_n > self.collision_force_n:
                     self._stop_here()
-                    self._collided_link = reading.fixture_link
+                    self._collided = (reading.fixture_link, reading.fixture_name)
                     return "collision"
                 if stop_on_objects and reading.object_force_n > self.contact_stop_force_n:
                     self._stop_here()
@@ -469,22 +498,24 @@ class PandaArm:
         z = np.array([0.0, 0.0, -1.0])
         return np.stack([np.cross(y, z), y, z], axis=1)
 
-    def _plan_grasp(self, grasp: Grasp):
+    def _plan_grasp(self, grasp: Grasp, surface: HeightField | None):
         """Joint paths to the pre-grasp and down to the grasp, or None when neither yaw is reachable.
 
         Of the two equivalent yaws (a, a + pi: a parallel gripper is symmetric) it keeps the
-        one that needs the grasp raised least to clear the walls, then the shorter motion;
-        IK keeps joint 7 inside its limits, so at least one of them usually fits.
-        Returns (pre-grasp waypoints, descent waypoints, grasp pose, metres raised).
+        one that needs the grasp raised least to clear the walls (and ``surface``, if given),
+        then the shorter motion; IK keeps joint 7 inside its limits, so at least one of them
+        usually fits. Returns (pre-grasp waypoints, descent waypoints, grasp pose, metres raised).
         """
         best = None
+        opening = self.opening_for(grasp)
+        field = surface if surface is not None else self.walls()
         for angle in (grasp.angle_rad, grasp.angle_rad + np.pi):
             T_grasp = np.eye(4)
             T_grasp[:3, :3] = self.tcp_rotation(angle)
             T_grasp[:3, 3] = grasp.center_xyz
             lowest = self.min_tcp_height_m
             if self.avoid_walls:
-                lowest = max(lowest, self.wall_clear_tcp_height_m(T_grasp[:3, :3], grasp.center_xyz[:2]))
+                lowest = self.lowest_tcp_height(angle, grasp.center_xyz[:2], opening, field)
             raised = float(max(0.0, lowest - grasp.center_xyz[2]))
             T_grasp[2, 3] += raised
             T_pre = T_grasp.copy()
@@ -503,35 +534,53 @@ class PandaArm:
                 best = (cost, to_pre[:, :_N_ARM], down[:, :_N_ARM], T_grasp, raised)
         return None if best is None else best[1:]
 
-    def execute_grasp(self, grasp: Grasp) -> GraspOutcome:
+    def choose_grasp(self, candidates: list[Grasp], surface: HeightField, grasp_depth_m: float,
+                     min_grip_depth_m: float) -> ExecutableChoice | None:
+        """The first of ``candidates`` (best first) whose hand clears ``surface`` while the fingers
+        still reach ``min_grip_depth_m`` below the grasp's surface, asked to go ``grasp_depth_m``
+        below it (:func:`~mvp_tasks.arm.clearance.choose_executable`); the first one outright
+        without ``avoid_walls``. None without candidates."""
+        if not self.avoid_walls:
+            return ExecutableChoice(candidates[0], 0, candidates[0].angle_rad, 0.0, True) if candidates else None
+        return choose_executable(candidates, self.hand_shape, surface, grasp_depth_m, min_grip_depth_m,
+                                 self.grasp_width_margin_m, self.max_opening_m, self.min_tcp_height_m,
+                                 self.wall_clearance_m)
+
+    def opening_for(self, grasp: Grasp) -> float:
+        """The finger opening for ``grasp``: its width plus ``grasp_width_margin_m``, at most ``max_opening_m``."""
+        return min(grasp.width_m + self.grasp_width_margin_m, self.max_opening_m)
+
+    def execute_grasp(self, grasp: Grasp, surface: HeightField | None = None) -> GraspOutcome:
         """Pre-grasp, open, timed descent, close, lift, transport and release; never raises for a failure.
 
         ``grasp.center_xyz`` is where the TCP (fingertip centre, link ``panda_hand_tcp``)
         goes, raised to ``min_tcp_height_m`` at least and, with ``avoid_walls``, until the
-        hand clears the walls; ``grasp.angle_rad`` is the finger-closing axis about world z.
+        hand and the fingers at their opening clear ``surface`` (walls, floor and the observed
+        surface; default: the walls and floor only); ``grasp.angle_rad`` is the finger-closing
+        axis about world z.
         See ``GraspOutcome`` for the reasons and the times.
         """
         self._bind()
         env = self._env
-        self._peak_fixture_force_n, self._collided_link, self._raised_m = 0.0, "", 0.0
+        self._peak_fixture_force_n, self._collided, self._raised_m = 0.0, ("", ""), 0.0
         self.timed_paths = {}
         in_drop_bin = env.count_objects_in_drop_bin()
-        plan = self._plan_grasp(grasp)
+        plan = self._plan_grasp(grasp, surface)
         if plan is None:
-            return self._outcome("unreachable", detail="no IK path to the pre-grasp or the grasp")
+            return self._outcome("unreachable", detail="no IK path to the pre-grasp or the grasp", phase="plan")
         to_pre, down, T_grasp, self._raised_m = plan
         try:
             timed_pre, timed_down = self._time(to_pre, "pregrasp"), self._time(down, "descent")
         except RuntimeError as error:  # toppra found no timing: no way there
-            return self._outcome("unreachable", detail=str(error))
+            return self._outcome("unreachable", detail=str(error), phase="plan")
 
         status = self._run(timed_pre)
         if status != "done":
-            return self._abandon(status, "moving to the pre-grasp")
-        self._move_fingers(min(grasp.width_m + self.grasp_width_margin_m, self.max_opening_m) / 2)
+            return self._abandon(status, "pregrasp")
+        self._move_fingers(self.opening_for(grasp) / 2)
         status = self._run(timed_down, stop_on_objects=True, require_convergence=False)
         if status == "collision":
-            return self._abandon(status, "in the descent")
+            return self._abandon(status, "descent")
         finger_angle = self.finger_angle_rad  # measured while the fingers are still open
         self._move_fingers(_FINGER_SQUEEZE_TARGET_M)
         closed_s, opening = self.sim_time_s, self.opening_m
@@ -543,12 +592,13 @@ class PandaArm:
         lift[2, 3] = max(self.lift_height_m, lift[2, 3])
         status = self._move_line(lift, "lift")
         if held is None:
-            return self._outcome("missed", closed_s, "nothing between the fingers", **closed)
+            return self._outcome("missed", closed_s, "nothing between the fingers", phase="close", **closed)
         if status != "done":
-            return self._outcome(status, closed_s, f"{status} in the lift", object_index=held, **closed)
+            return self._outcome(status, closed_s, f"{status} in the lift", phase="lift", object_index=held, **closed)
         status = self._transport(lift, np.asarray(env.DROP_BIN_CENTER_XY, dtype=np.float64))
         if status != "done":
-            return self._outcome(status, closed_s, f"{status} in the transport", object_index=held, **closed)
+            return self._outcome(status, closed_s, f"{status} in the transport", phase="transport",
+                                 object_index=held, **closed)
         self._move_fingers(self._finger_limits[0, 1])
         for _ in range(int(round(self.settle_timeout_s / self._sim_dt)) // 5):
             if env.count_objects_in_drop_bin() > in_drop_bin and self._object_resting(held):
@@ -556,14 +606,18 @@ class PandaArm:
             self._hold(5)
         reason = "success" if env.count_objects_in_drop_bin() > in_drop_bin else "dropped"
         return self._outcome(reason, closed_s, "" if reason == "success" else "the drop bin did not gain it",
+                             phase="release",
                              object_index=held, **closed)
 
-    def _outcome(self, reason: str, closed_s: float | None = None, detail: str = "", **fields) -> GraspOutcome:
+    def _outcome(self, reason: str, closed_s: float | None = None, detail: str = "", phase: str = "",
+                 **fields) -> GraspOutcome:
         closed_s = self.sim_time_s if closed_s is None else closed_s
         if self._raised_m > 0:
             detail = f"{detail}; " * bool(detail) + f"raised {self._raised_m * 100:.1f} cm to clear the bin"
+        link, fixture = self._collided if reason == "collision" else ("", "")
         return GraspOutcome(reason, closed_s, self.sim_time_s - closed_s, depth_raised_m=self._raised_m,
-                            peak_fixture_force_n=self._peak_fixture_force_n, detail=detail, **fields)
+                            peak_fixture_force_n=self._peak_fixture_force_n, detail=detail, phase=phase,
+                            struck_link=link, struck_fixture=fixture, **fields)
 
     def _move_line(self, T_goal: np.ndarray, phase: str) -> str:
         """A timed straight line of the TCP to ``T_goal``: "done", "collision", "timeout" or "unreachable"."""
@@ -594,13 +648,14 @@ class PandaArm:
         velocity = self._env.objects[index].linear_velocity[0].cpu().numpy()
         return bool(np.linalg.norm(velocity) < 0.02)
 
-    def _abandon(self, status: str, where: str) -> GraspOutcome:
-        """End the attempt after a collision or a timeout where it stands, then back off straight up."""
+    def _abandon(self, status: str, phase: str) -> GraspOutcome:
+        """End the attempt after a collision or a timeout in ``phase`` where it stands, then back off straight up."""
         stopped_s = self.sim_time_s
-        detail = f"{status} {where}" + (f" ({self._collided_link})" if self._collided_link else "")
+        link = self._collided[0] if status == "collision" else ""
+        detail = f"{status} in the {phase}" + (f" ({link})" if link else "")
         up = self._ik_tcp.forward(self._q_full(self._q_cmd))
         up[2, 3] = max(self.lift_height_m, up[2, 3])
         waypoints = self._line(self._ik_tcp, up)
         if waypoints is not None:
             self._run(self._time(waypoints, "retreat"), watch_fixtures=False, require_convergence=False)
-        return self._outcome(status, stopped_s, detail)
+        return self._outcome(status, stopped_s, detail, phase=phase)

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import inspect
 import logging
 import sys
 from pathlib import Path
 
+import hydra.utils
 import numpy as np
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
@@ -17,10 +19,15 @@ class ConfigError(ValueError):
     """A config value the plugins refused; raised before any simulation starts."""
 
 
-def _instantiate(cfg: DictConfig, group: str, **runtime):
+def _instantiate(cfg: DictConfig, group: str, optional: dict | None = None, **runtime):
     """``cfg[group]``'s plugin; ``runtime`` objects (an env, a sensor) are passed to its
-    constructor as they are (Hydra would turn dataclass instances into configs)."""
+    constructor as they are (Hydra would turn dataclass instances into configs), and those of
+    ``optional`` only to a constructor that names them (the ground truth to an oracle detector)."""
     try:
+        if optional:
+            target = hydra.utils.get_class(cfg[group]._target_)
+            accepted = inspect.signature(target).parameters
+            runtime.update({k: v for k, v in optional.items() if k in accepted})
         if runtime:
             return instantiate(cfg[group], _partial_=True)(**runtime)
         return instantiate(cfg[group])
@@ -45,6 +52,7 @@ def build(cfg: DictConfig, predictor=None):
     import torch
 
     from mvp_tasks.experiment.pick_loop import PickWorld
+    from mvp_tasks.tasks.ground_truth import SceneGroundTruth
 
     settings = _instantiate(cfg, "experiment")
     torch.set_num_threads(settings.torch_threads)
@@ -55,10 +63,12 @@ def build(cfg: DictConfig, predictor=None):
     policy = _instantiate(cfg, "controller", **extra)
     grid = _instantiate(cfg, "map")
     object_set = _instantiate(cfg, "objects")
-    predictor = predictor or _instantiate(cfg, "perception")
+    truth = SceneGroundTruth(None, seed=settings.seed)
+    predictor = predictor or _instantiate(cfg, "perception", optional={"ground_truth": truth})
     env = _instantiate(cfg, "task", object_set=object_set, sensor=sensor)
+    truth.attach(env)
     arm = _instantiate(cfg, "arm", env=env)
-    return PickWorld(env=env, arm=arm, predictor=predictor, grid=grid, policy=policy), settings
+    return PickWorld(env=env, arm=arm, predictor=predictor, grid=grid, policy=policy, ground_truth=truth), settings
 
 
 def run(cfg: DictConfig) -> dict:

@@ -52,3 +52,50 @@ def summarize(records: list[dict]) -> dict:
         "piles": len({r["pile"] for r in records}),
         "reasons": reasons,
     }
+
+
+#: Every way an attempt ends (``record["reason"]``): the arm's grasp outcomes and "no_grasp".
+ATTEMPT_REASONS = ("success", "missed", "dropped", "collision", "unreachable", "timeout", "no_grasp")
+#: Grasps whose centre lies closer than this to an inner wall count as "near a wall".
+NEAR_WALL_M = 0.05
+
+
+def _rate(numerator: int, denominator: int) -> float:
+    return numerator / denominator if denominator else float("nan")
+
+
+def diagnose(records: list[dict]) -> dict:
+    """Why attempts ended, from the records' diagnostic fields (absent fields count as unknown).
+
+    ``reason_share``: each reason's share of the attempts; ``collision_near_wall`` /
+    ``collision_far_from_wall``: the collision rate of executed grasps centred within / beyond
+    ``NEAR_WALL_M`` of an inner wall (``near_wall_share``: the share of executed grasps near a
+    wall); ``aimed_at_floor``: the share of executed grasps with no object under the centre;
+    ``grasp_valid``: the share of judged grasps that match a ground-truth grasp;
+    ``valid_but_failed``: of those valid ones, the share that failed (execution failures of grasps
+    that were right); ``judged``: how many attempts were judged.
+    """
+    n = len(records)
+    reasons = {reason: 0 for reason in ATTEMPT_REASONS}
+    for r in records:
+        reasons[r["reason"]] = reasons.get(r["reason"], 0) + 1
+    executed = [r for r in records if r.get("wall_margin_m") is not None]
+    near = [r for r in executed if r["wall_margin_m"] < NEAR_WALL_M]
+    far = [r for r in executed if r["wall_margin_m"] >= NEAR_WALL_M]
+    with_target = [r for r in executed if "target_object" in r]
+    judged = [r for r in records if r.get("grasp_valid") is not None]
+    valid = [r for r in judged if r["grasp_valid"]]
+
+    def collisions(rs):
+        return sum(r["reason"] == "collision" for r in rs)
+
+    return {
+        "reason_share": {reason: _rate(count, n) for reason, count in reasons.items()},
+        "near_wall_share": _rate(len(near), len(executed)),
+        "collision_near_wall": _rate(collisions(near), len(near)),
+        "collision_far_from_wall": _rate(collisions(far), len(far)),
+        "aimed_at_floor": _rate(sum(r["target_object"] is None for r in with_target), len(with_target)),
+        "judged": len(judged),
+        "grasp_valid": _rate(len(valid), len(judged)),
+        "valid_but_failed": _rate(sum(not r["success"] for r in valid), len(valid)),
+    }

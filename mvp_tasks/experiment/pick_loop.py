@@ -2,7 +2,8 @@
 
 Each attempt: reset the grid map (the failure map persists), move to the jittered start at
 z_max, then at 10 Hz read a wrist frame, predict, add it to the map, ask the policy, and
-follow its velocity at 0.1 m/s; when the policy stops, execute the map's best grasp. A failed
+follow its velocity at 0.1 m/s; when the policy stops, execute the best of the map's grasps that
+the hand can execute (``arm.clearance``: it clears the walls and the observed surface). A failed
 grasp goes into the failure map. A pile ends when the bin is empty, after ``max_attempts``
 attempts or ``max_consecutive_failures`` failures in a row, or when no grasp reaches
 ``min_quality``.
@@ -22,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mvp_tasks.experiment.judge import match_ground_truth, wall_margin_m
 from mvp_tasks.experiment.metrics import summarize
 from mvp_tasks.experiment.observation import to_world
 from mvp_tasks.experiment.results import ResultsFile, read_results, write_json_atomic
@@ -37,7 +39,13 @@ _REPLAY_FIELDS = ("success", "reason", "viewpoints")
 class ExperimentSettings:
     """The ``experiment`` config group. ``max_attempts`` None means 2 x the pile's objects;
     ``grasp_depth_m``: the fingertip centre (TCP) goes this far below the surface the map
-    observed at the grasp (the arm still stops on contact and above the floor)."""
+    observed at the grasp (the arm still stops on contact and above the floor);
+    ``grasp_candidates``: how many of the map's best cells are checked, best first, for one the
+    hand can execute (its fingers and body clear the walls and the observed surface while the
+    fingertips still reach ``min_grip_depth_m`` below the grasp's surface); 1 executes the map's
+    best grasp as it is. ``judge_grasps``: compare every executed grasp with the ground-truth
+    grasps of the settled pile (``grasp_valid`` in the record; about 1 s per attempt).
+    """
 
     piles: int = 1
     seed: int = 0
@@ -46,6 +54,9 @@ class ExperimentSettings:
     min_quality: float = 0.1
     max_reach_steps: int = 200
     grasp_depth_m: float = 0.02
+    grasp_candidates: int = 100
+    min_grip_depth_m: float = 0.005
+    judge_grasps: bool = False
     record_video: bool = False
     torch_threads: int = 1
 
@@ -62,6 +73,11 @@ class ExperimentSettings:
             raise ValueError(f"experiment.min_quality must be in [0, 1], got {self.min_quality}")
         if self.max_reach_steps < 1:
             raise ValueError(f"experiment.max_reach_steps must be >= 1, got {self.max_reach_steps}")
+        if self.grasp_candidates < 1:
+            raise ValueError(f"experiment.grasp_candidates must be >= 1, got {self.grasp_candidates}")
+        if not 0.0 <= self.min_grip_depth_m <= self.grasp_depth_m:
+            raise ValueError(f"experiment.min_grip_depth_m must be in [0, grasp_depth_m={self.grasp_depth_m}] m, "
+                             f"got {self.min_grip_depth_m}")
         if self.torch_threads < 1:
             raise ValueError(f"experiment.torch_threads must be >= 1, got {self.torch_threads}")
 
@@ -72,13 +88,15 @@ class ExperimentSettings:
 
 @dataclass
 class PickWorld:
-    """Everything one attempt touches: the env and the four plugins."""
+    """Everything one attempt touches: the env, the four plugins and the simulator's ground truth
+    (a ``tasks.ground_truth.SceneGroundTruth``: the object under each grasp, and the judge's grasps)."""
 
     env: object
     arm: object
     predictor: object
     grid: object
     policy: object
+    ground_truth: object | None = None
 
 
 def run_attempt(world: PickWorld, settings: ExperimentSettings, video=None) -> dict:
@@ -108,30 +126,67 @@ def run_attempt(world: PickWorld, settings: ExperimentSettings, video=None) -> d
             break
     else:
         reach_reason = "reach_timeout"
-    grasp = grid.best_grasp()
     record = {
         "viewpoints": int(policy.viewpoints),
         "trajectory": trajectory,
         "reach": reach_reason or "complete",
     }
-    if grasp is None or grasp.quality < settings.min_quality:
+    surface = arm.walls(grid.mean_height(), grid.spec.origin_xy, grid.spec.cell_size_m)
+    choice = arm.choose_grasp(grid.grasp_candidates(settings.grasp_candidates), surface, settings.grasp_depth_m,
+                              settings.min_grip_depth_m)
+    if choice is None or choice.grasp.quality < settings.min_quality:
         record.update(success=False, reason="no_grasp", sim_time_s=float(arm.sim_time_s), transport_time_s=0.0,
-                      quality=None if grasp is None else grasp.quality,
-                      entropy=None if grasp is None else grasp.entropy, grasp=None)
+                      quality=None if choice is None else choice.grasp.quality,
+                      entropy=None if choice is None else choice.grasp.entropy, grasp=None)
     else:
+        grasp = choice.grasp
+        record.update(_ground_truth_fields(world, settings, grasp, arm.opening_for(grasp)))
         target = replace(grasp, center_xyz=grasp.center_xyz - np.array([0.0, 0.0, settings.grasp_depth_m]))
-        outcome = arm.execute_grasp(target)
+        outcome = arm.execute_grasp(target, surface)
         if not outcome.success:
             grid.add_failure(grasp.center_xyz[:2])
         record.update(success=bool(outcome.success), reason=outcome.reason, sim_time_s=float(outcome.sim_time_s),
                       transport_time_s=float(outcome.transport_time_s), quality=float(grasp.quality),
                       entropy=float(grasp.entropy),
                       grasp={"center_xyz": np.round(grasp.center_xyz, 4), "angle_rad": grasp.angle_rad,
-                             "width_m": grasp.width_m})
+                             "width_m": grasp.width_m},
+                      grasp_observations=int(grid.observation_count[_cell_of(grid, grasp)]),
+                      candidate_rank=choice.rank, executable=choice.executable,
+                      wall_margin_m=round(wall_margin_m(grasp.center_xyz, world.env.unwrapped.BIN_INNER_M / 2), 4),
+                      raised_m=round(float(outcome.depth_raised_m), 4), phase=outcome.phase,
+                      struck_link=outcome.struck_link or None, struck_fixture=outcome.struck_fixture or None,
+                      peak_fixture_force_n=round(float(outcome.peak_fixture_force_n), 1), detail=outcome.detail,
+                      held_object=_object_name(world, outcome.object_index))
     if video is not None:
         video.add(world.env, None)
     record["wall_time_s"] = time.perf_counter() - wall_start
     return record
+
+
+def _cell_of(grid, grasp) -> tuple[int, int]:
+    """The grid cell (ix, iy) of a grasp the grid map gave."""
+    x0, y0 = grid.spec.origin_xy
+    cell = grid.spec.cell_size_m
+    return (int((grasp.center_xyz[0] - x0) // cell), int((grasp.center_xyz[1] - y0) // cell))
+
+
+def _object_name(world: PickWorld, index: int | None) -> str | None:
+    return None if index is None else world.env.unwrapped.objects[index].name
+
+
+def _ground_truth_fields(world: PickWorld, settings: ExperimentSettings, grasp, opening_m: float) -> dict:
+    """What the simulator knows about a grasp before it is executed: the object under its centre
+    and, with ``judge_grasps``, whether it matches a ground-truth grasp of the pile."""
+    truth = world.ground_truth
+    if truth is None:
+        return {}
+    fields = {"target_object": _object_name(world, truth.object_under(grasp.center_xyz[:2]))}
+    if settings.judge_grasps:
+        grasps = truth.grasps()
+        match = match_ground_truth(grasp.center_xyz, grasp.angle_rad, opening_m, grasps)
+        fields.update(grasp_valid=match is not None, ground_truth_grasps=len(grasps),
+                      ground_truth_objects=len(np.unique(grasps.object_index)))
+    return fields
 
 
 def run_pile(world: PickWorld, settings: ExperimentSettings, pile: int, results: ResultsFile,

@@ -7,7 +7,7 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from mvp_tasks.experiment.metrics import summarize
+from mvp_tasks.experiment.metrics import ATTEMPT_REASONS, NEAR_WALL_M, diagnose, summarize
 from mvp_tasks.experiment.results import read_results
 
 _ORDER = {"SingleViewPolicy": 0, "NoExplorationPolicy": 1, "FixedSpiralPolicy": 2, "MVPPolicy": 3}
@@ -52,12 +52,41 @@ def find_runs(root: Path) -> list[Run]:
         config = json.loads(summary_path.read_text()).get("config", {}) if summary_path.exists() else {}
         controller = config.get("controller", {})
         label, key = run_label(controller)
+        detector = str(config.get("perception", {}).get("_target_", "")).rsplit(".", 1)[-1]
+        if detector == "OracleGraspPredictor":
+            label, key = f"{label}, oracle perception", (-1, *key)
         runs.append(Run(results.parent, label, key, controller, records))
     return sorted(runs, key=lambda r: r.sort_key)
 
 
 COLUMNS = ("configuration", "success_rate_pct", "success_ci95_pct", "mean_time_s", "mpph", "mpph_ci95",
            "mean_viewpoints", "attempts", "piles")
+DIAGNOSTIC_COLUMNS = (*(f"{reason}_pct" for reason in ATTEMPT_REASONS), "collision_near_wall_pct",
+                      "collision_far_from_wall_pct", "near_wall_pct", "aimed_at_floor_pct", "judged",
+                      "grasp_valid_pct", "valid_but_failed_pct")
+
+
+def _pct(value: float) -> float:
+    return 100.0 * value
+
+
+def diagnostic_rows(runs: list[Run]) -> list[dict]:
+    """Per run: why its attempts ended (``metrics.diagnose``), in percent."""
+    rows = []
+    for run in runs:
+        d = diagnose(run.records)
+        row = {f"{reason}_pct": _pct(share) for reason, share in d["reason_share"].items()}
+        row.update(collision_near_wall_pct=_pct(d["collision_near_wall"]),
+                   collision_far_from_wall_pct=_pct(d["collision_far_from_wall"]),
+                   near_wall_pct=_pct(d["near_wall_share"]), aimed_at_floor_pct=_pct(d["aimed_at_floor"]),
+                   judged=d["judged"], grasp_valid_pct=_pct(d["grasp_valid"]),
+                   valid_but_failed_pct=_pct(d["valid_but_failed"]))
+        rows.append(row)
+    return rows
+
+
+def _fmt(value: float) -> str:
+    return "-" if value != value else f"{value:.0f}"
 
 
 def table_rows(runs: list[Run]) -> list[dict]:
@@ -84,11 +113,12 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
     """``table2.md`` and ``table2.csv`` in ``out_dir``."""
     out_dir = Path(out_dir)
     rows = table_rows(runs)
+    diagnostics = diagnostic_rows(runs)
     csv_path, md_path = out_dir / "table2.csv", out_dir / "table2.md"
     with csv_path.open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=COLUMNS)
+        writer = csv.DictWriter(f, fieldnames=(*COLUMNS, *DIAGNOSTIC_COLUMNS))
         writer.writeheader()
-        writer.writerows(rows)
+        writer.writerows({**r, **d} for r, d in zip(rows, diagnostics))
     lines = [
         "| Configuration | Success rate (%) | 95 % CI | Mean time per pick (s) | MPPH | MPPH 95 % CI | Mean viewpoints | Attempts | Piles |",
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
@@ -101,5 +131,17 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
     lines.append("Success-rate intervals are Wilson 95 % intervals over attempts; the MPPH interval follows "
                  "from them at the observed mean time. Times are simulated seconds from the start of the "
                  "reach until the gripper closed (Morrison et al. 2019, Sec. VI).")
+    lines += ["", "**Why attempts ended** (% of attempts; collision rates of executed grasps by the distance from "
+              f"the grasp centre to the nearest inner wall, {NEAR_WALL_M * 100:.0f} cm apart; valid: the grasp "
+              "matches a ground-truth grasp of the pile, judged with `experiment.judge_grasps=true`):", "",
+              "| Configuration | " + " | ".join(ATTEMPT_REASONS) + " | collisions near a wall | collisions away "
+              "from walls | grasps near a wall | aimed at the floor | judged | valid | valid but failed |",
+              "|---|" + "---:|" * (len(ATTEMPT_REASONS) + 7)]
+    for r, d in zip(rows, diagnostics):
+        cells = [_fmt(d[f"{reason}_pct"]) for reason in ATTEMPT_REASONS]
+        cells += [_fmt(d[k]) for k in ("collision_near_wall_pct", "collision_far_from_wall_pct", "near_wall_pct",
+                                        "aimed_at_floor_pct")]
+        cells += [str(d["judged"]), _fmt(d["grasp_valid_pct"]), _fmt(d["valid_but_failed_pct"])]
+        lines.append(f"| {r['configuration']} | " + " | ".join(cells) + " |")
     md_path.write_text("\n".join(lines) + "\n")
     return md_path, csv_path

@@ -24,7 +24,11 @@ import numpy as np
 
 from mvp_tasks.interfaces import Grasp
 
+#: How ``GridMap.best_grasp`` ranks cells (see ``GridMap``).
+SELECTIONS = ("observed", "prior")
+
 __all__ = [
+    "SELECTIONS",
     "GridMap",
     "GridSpec",
     "axial_mean_rad",
@@ -176,6 +180,14 @@ class GridMap:
     ``failure_decay`` (the authors' code halves it) and adds a unit Gaussian of that standard
     deviation around the failed grasp; ``best_grasp`` subtracts the failure map from the mean
     quality. ``ignored_points``: points dropped by ``add_observation`` since ``reset``.
+
+    Which cells ``best_grasp`` and ``grasp_candidates`` may pick, and how they rank them:
+    ``selection="observed"`` ranks by the mean quality of the cell's observations alone (the
+    paper's Eq. 2, no prior) among cells with at least ``min_observations`` observations and a
+    mean width of at least ``min_width_m``, so that a cell seen by a few floor pixels, whose
+    prior-included mean sits near the prior's 0.5, never wins; ``selection="prior"`` ranks by
+    the prior-included mean over every observed cell, as the authors' code does. The entropy
+    keeps the prior either way.
     """
 
     def __init__(
@@ -184,6 +196,9 @@ class GridMap:
         edge_cells: int = 4,
         failure_sigma_m: float = 0.01,
         failure_decay: float = 0.5,
+        selection: str = "observed",
+        min_observations: int = 5,
+        min_width_m: float = 0.005,
     ) -> None:
         spec = GridSpec() if spec is None else spec
         if not isinstance(spec, GridSpec):
@@ -202,6 +217,15 @@ class GridMap:
         ):
             raise ValueError(f"GridMap.failure_decay must be in [0, 1], got {failure_decay!r}")
         self.failure_decay = float(failure_decay)
+        if selection not in SELECTIONS:
+            raise ValueError(f"GridMap.selection must be one of {SELECTIONS}, got {selection!r}")
+        self.selection = selection
+        self.min_observations = _require_int("GridMap.min_observations", min_observations, 1)
+        if isinstance(min_width_m, bool) or not isinstance(min_width_m, numbers.Real) or not (
+            math.isfinite(min_width_m) and min_width_m >= 0
+        ):
+            raise ValueError(f"GridMap.min_width_m must be a finite number >= 0, got {min_width_m!r}")
+        self.min_width_m = float(min_width_m)
 
         nq, na = spec.quality_bins, spec.angle_bins
         # Observed counts only (the prior is added when read). One extra "trash" cell at flat
@@ -480,35 +504,66 @@ class GridMap:
         (Morrison et al. 2019, Eq. 2)."""
         return self._cached("entropy", self._entropy_map).copy()
 
-    def best_grasp(self) -> Grasp | None:
-        """The grasp of the observed cell with the highest mean quality minus the failure map,
-        the ``edge_cells`` border excluded; None if no such cell has been observed.
+    def selection_score(self) -> np.ndarray:
+        """(J, K): the score ``best_grasp`` ranks cells by, -inf where a cell may not be picked.
 
-        Its centre is the cell's centre at the cell's mean surface height; angle, width, quality
-        and entropy are the cell's (quality without the failure penalty).
+        The mean quality (of the observations alone with ``selection="observed"``, prior
+        included with ``"prior"``) minus the failure map; -inf on the ``edge_cells`` border,
+        where no observation landed and (``"observed"``) where fewer than ``min_observations``
+        did or the mean width is under ``min_width_m``.
         """
-        return self._cached("best", self._best_grasp)
+        return self._cached("score", self._selection_score).copy()
 
-    def _best_grasp(self) -> Grasp | None:
+    def _selection_score(self) -> np.ndarray:
         count, mean, _ = self._moments()
         e, n = self.edge_cells, self.spec.cells
-        inner_count = count[e : n - e, e : n - e]
-        if not np.any(inner_count > 0):
-            return None
-        score = mean[e : n - e, e : n - e] - self._failure[e : n - e, e : n - e]
-        score = np.where(inner_count > 0, score, -np.inf)
-        i, j = np.unravel_index(int(np.argmax(score)), score.shape)
-        i, j = int(i) + e, int(j) + e
-        k = i * n + j
+        if self.selection == "prior":
+            quality, allowed = mean, count > 0
+        else:
+            sums = self._q_obs @ self._qvalues
+            quality = sums / np.maximum(count, 1)
+            width = self._width_sum.reshape(count.shape) / np.maximum(count, 1)
+            allowed = (count >= self.min_observations) & (width >= self.min_width_m)
+        allowed[:e, :] = allowed[n - e:, :] = allowed[:, :e] = allowed[:, n - e:] = False
+        return np.where(allowed, quality - self._failure, -np.inf)
+
+    def best_grasp(self) -> Grasp | None:
+        """The grasp of the pickable cell with the highest ``selection_score``; None if no cell
+        may be picked.
+
+        Its centre is the cell's centre at the cell's mean surface height; angle, width, quality
+        and entropy are the cell's (quality: the ranking's mean, without the failure penalty).
+        """
+        return self._cached("best", lambda: next(iter(self.grasp_candidates(1)), None))
+
+    def grasp_candidates(self, limit: int) -> list[Grasp]:
+        """Up to ``limit`` grasps of the pickable cells, best ``selection_score`` first."""
+        limit = _require_int("GridMap.grasp_candidates: limit", limit, 1)
+        score = self._cached("score", self._selection_score).reshape(-1)
+        pickable = int(np.count_nonzero(np.isfinite(score)))
+        if pickable == 0:
+            return []
+        if limit == 1:  # ties go to the first cell in raster order, as np.argmax breaks them
+            top = [int(np.argmax(score))]
+        else:
+            top = np.argsort(-score, kind="stable")[: min(limit, pickable)]
+        return [self._cell_grasp(int(flat)) for flat in top]
+
+    def _cell_grasp(self, k: int) -> Grasp:
+        count, mean, _ = self._moments()
+        n = self.spec.cells
+        i, j = divmod(k, n)
+        c = count[i, j]
         weights = self._j_obs[i, j] @ self._qvalues
         qcounts = self._q_obs[i, j] + self.spec.prior_count * self.spec.angle_bins
+        quality = mean[i, j] if self.selection == "prior" else float(self._q_obs[i, j] @ self._qvalues / c)
         cached = self._cache.get("entropy")
         entropy = cached[1][i, j] if cached and cached[0] == self._version else quality_entropy(qcounts)
         return Grasp(
-            center_xyz=np.array([self._xs[i], self._ys[j], self._height_sum[k] / count[i, j]]),
+            center_xyz=np.array([self._xs[i], self._ys[j], self._height_sum[k] / c]),
             angle_rad=float(axial_mean_rad(self._avalues, weights)),
-            width_m=max(0.0, float(self._width_sum[k] / count[i, j])),
-            quality=float(mean[i, j]),
+            width_m=max(0.0, float(self._width_sum[k] / c)),
+            quality=float(quality),
             entropy=float(entropy),
         )
 

@@ -322,10 +322,14 @@ def read_wrist_frame(env) -> WristFrame:
     position = camera.camera.get_picture("PositionSegmentation")[0][0]
     depth_mm = -position[..., 2].cpu().numpy().astype(np.float32)
     depth = base.sensor.apply(np.where(depth_mm > 0, depth_mm / 1000.0, np.nan))
-    params = camera.camera
-    model = params.get_model_matrix()[0].cpu().numpy().astype(np.float64)
-    K = params.get_intrinsic_matrix()[0].cpu().numpy().astype(np.float64)
-    return WristFrame(depth_m=depth, K=K, cam_to_world=model @ _GL_TO_CV, sim_time_s=base.sim_time_s)
+    K = camera.camera.get_intrinsic_matrix()[0].cpu().numpy().astype(np.float64)
+    return WristFrame(depth_m=depth, K=K, cam_to_world=wrist_camera_pose(env), sim_time_s=base.sim_time_s)
+
+
+def wrist_camera_pose(env) -> np.ndarray:
+    """The wrist camera's 4 x 4 pose in the world, OpenCV optical frame (z forward, x right, y down)."""
+    camera = env.unwrapped.scene.sensors["wrist_camera"].camera
+    return camera.get_model_matrix()[0].cpu().numpy().astype(np.float64) @ _GL_TO_CV
 
 
 def render_overview(env) -> np.ndarray:

@@ -192,7 +192,7 @@ def _axial_distance_to(angle: float, target: float) -> float:
 
 
 def test_axial_mean_of_5_and_175_degrees_is_0_not_90():
-    grid = GridMap(GridSpec(size_m=0.02, cell_size_m=0.005), edge_cells=0)
+    grid = GridMap(GridSpec(size_m=0.02, cell_size_m=0.005), edge_cells=0, min_observations=1)
     pts = np.tile([[0.0, 0.0, 0.01]], (2, 1))
     grid.add_observation(pts, [0.9, 0.9], np.radians([5.0, 175.0]), [0.02, 0.02])
     angle = grid.mean_angle()[2, 2]
@@ -227,8 +227,9 @@ def _observe(grid: GridMap, xy, quality, times=1, z=0.02, angle=0.3, width=0.04)
     grid.add_observation(pts, np.full(times, quality), np.full(times, angle), np.full(times, width))
 
 
-def test_best_grasp_picks_highest_mean_quality_and_skips_edges():
-    grid = GridMap(GridSpec(), edge_cells=4)
+@pytest.mark.parametrize("selection", ["observed", "prior"])
+def test_best_grasp_picks_highest_mean_quality_and_skips_edges(selection):
+    grid = GridMap(GridSpec(), edge_cells=4, selection=selection)
     xs, ys = grid.spec.cell_centers_m()
     _observe(grid, (xs[1], ys[30]), 0.99, times=500)   # edge ring: never picked
     _observe(grid, (xs[20], ys[40]), 0.85, times=500, z=0.031, angle=1.0, width=0.05)
@@ -237,10 +238,52 @@ def test_best_grasp_picks_highest_mean_quality_and_skips_edges():
     assert isinstance(grasp, Grasp)
     np.testing.assert_allclose(grasp.center_xyz, [xs[20], ys[40], 0.031], atol=1e-12)
     assert grasp.width_m == pytest.approx(0.05)
-    assert grasp.quality == pytest.approx(grid.mean_quality()[20, 40])
+    # observed: the observations' own mean (quality bin 8 of 10: 0.85); prior: the prior-included mean
+    assert grasp.quality == pytest.approx(0.85 if selection == "observed" else grid.mean_quality()[20, 40])
     assert grasp.entropy == pytest.approx(grid.entropy()[20, 40])
     # Angle bin of 1.0 rad with 18 bins: bin 5, centre 55 deg.
     assert grasp.angle_rad == pytest.approx(math.radians(55))
+
+
+def test_observed_selection_never_picks_a_cell_the_prior_decides():
+    """One view puts a few floor pixels (q ~ 0, width 0) in a cell and tens of real-grasp pixels at
+    q ~ 0.3 in another: the prior-included mean ranks the floor cell first (about 0.49 against 0.44),
+    the observations' own mean ranks the grasp first, and a cell under ``min_observations`` or
+    ``min_width_m`` is never picked, however high its quality."""
+    xs, ys = GridSpec().cell_centers_m()
+    floor, grasp_cell, sparse = (xs[30], ys[30]), (xs[40], ys[40]), (xs[20], ys[20])
+
+    def view(grid, extra=False):
+        _observe(grid, floor, 0.02, times=3, z=0.0, width=0.0)
+        _observe(grid, grasp_cell, 0.31, times=40, z=0.03, width=0.04)
+        if extra:
+            _observe(grid, sparse, 0.99, times=4, z=0.03, width=0.04)      # 4 < min_observations
+            _observe(grid, (xs[25], ys[45]), 0.99, times=50, width=0.004)  # under min_width_m
+        return grid
+
+    prior = view(GridMap(GridSpec(), selection="prior"))
+    assert prior.best_grasp().center_xyz[:2] == pytest.approx(floor)  # the prior decides
+    grid = view(GridMap(GridSpec(), selection="observed", min_observations=5, min_width_m=0.005), extra=True)
+    assert grid.best_grasp().center_xyz[:2] == pytest.approx(grasp_cell)
+    assert grid.best_grasp().quality == pytest.approx(0.35)  # bin 3's centre
+    picked = {tuple(np.round(g.center_xyz[:2], 6)) for g in grid.grasp_candidates(100)}
+    assert picked == {tuple(np.round(grasp_cell, 6))}  # the floor passes neither test; nothing else may be picked
+    score = grid.selection_score()
+    assert np.isfinite(score).sum() == 1 and np.isinf(score[30, 30]) and np.isinf(score[20, 20])
+
+
+def test_grasp_candidates_are_ranked_best_first_and_skip_failures():
+    grid = GridMap(GridSpec())
+    xs, ys = grid.spec.cell_centers_m()
+    for k, q in enumerate([0.55, 0.95, 0.75, 0.65]):
+        _observe(grid, (xs[10 + 5 * k], ys[34]), q, times=20)
+    ranked = [g.quality for g in grid.grasp_candidates(3)]
+    assert ranked == pytest.approx([0.95, 0.75, 0.65])
+    assert grid.best_grasp().quality == pytest.approx(0.95)
+    grid.add_failure((xs[15], ys[34]))
+    assert [g.quality for g in grid.grasp_candidates(10)] == pytest.approx([0.75, 0.65, 0.55, 0.95])
+    with pytest.raises(ValueError, match="limit"):
+        grid.grasp_candidates(0)
 
 
 def test_best_grasp_none_until_an_inner_cell_is_seen():
@@ -304,6 +347,9 @@ def test_bad_grid_spec_raises(kwargs, field):
     [
         ({"edge_cells": 34}, "edge_cells"),
         ({"edge_cells": -1}, "edge_cells"),
+        ({"selection": "max"}, "selection"),
+        ({"min_observations": 0}, "min_observations"),
+        ({"min_width_m": -0.001}, "min_width_m"),
         ({"failure_sigma_m": 0.0}, "failure_sigma_m"),
         ({"failure_decay": 1.5}, "failure_decay"),
     ],

@@ -112,8 +112,8 @@ def _antipodal_grasp(env, arm: PandaArm) -> Grasp:
     theta = np.linspace(0, np.pi, 180, endpoint=False)
     widths = np.ptp(xy @ np.stack([np.cos(theta), np.sin(theta)]), axis=0)
     ties = np.flatnonzero(widths <= widths.min() + 0.002)
-    raise_m = [min(arm.wall_clear_tcp_height_m(arm.tcp_rotation(theta[i] + k * np.pi), pose[:2]) for k in (0, 1))
-               for i in ties]
+    raise_m = [min(arm.lowest_tcp_height(theta[i] + k * np.pi, pose[:2], widths[i] + arm.grasp_width_margin_m)
+                   for k in (0, 1)) for i in ties]
     best = ties[int(np.argmin(raise_m))]
     return Grasp(pose[:3], theta[best], widths[best], quality=1.0)
 

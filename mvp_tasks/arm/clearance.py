@@ -1,0 +1,187 @@
+"""Will the hand fit? The lowest height a top-down grasp can go to without striking what lies below.
+
+A top-down grasp puts the TCP (the fingertips' centre) at a point with the finger axis at an
+angle about world z. The hand's collision shapes, seen from above, cover a footprint; each
+footprint sample carries the height of the shape's lowest point above the TCP (negative: below
+it). Under the footprint lies a :class:`HeightField`: the bin's walls (outside the inner square)
+and the floor, with the observed surface inside (the grid map's mean height per cell). The
+TCP must be high enough that every sample clears the field under it:
+
+    z_tcp >= max_s (max(fixture(xy_s) + fixture clearance, surface(xy_s) + surface clearance) - dz_s)
+
+:func:`lowest_tcp_height` gives that height; :func:`choose_executable` walks a ranked list of
+candidate grasps and keeps the first whose fingers still reach ``min_grip_depth_m`` below the
+surface after being raised that far. numpy only (the simulator adapter builds the
+:class:`HandShape` from the robot's collision shapes).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mvp_tasks.interfaces import Grasp
+
+
+@dataclass(frozen=True)
+class HandShape:
+    """The hand's footprint for a grasp at angle 0 (finger axis along world +x), TCP at the origin.
+
+    ``rigid_xy`` (N, 2) and ``rigid_dz`` (N,): samples under the parts fixed to the hand (palm,
+    wrist, camera) and the height of their part's lowest point above the TCP;
+    ``finger_xy`` (M, 2), ``finger_dz`` (M,): the same for the two fingers at the opening
+    ``reference_opening_m``; ``finger_side`` (M,) +-1: which way along the finger axis each
+    sample moves as the hand opens (by half the change of the opening).
+    """
+
+    rigid_xy: np.ndarray
+    rigid_dz: np.ndarray
+    finger_xy: np.ndarray
+    finger_dz: np.ndarray
+    finger_side: np.ndarray
+    reference_opening_m: float
+
+    def footprint(self, angle_rad: float, opening_m: float) -> tuple[np.ndarray, np.ndarray]:
+        """(xy offsets (N + M, 2) from the TCP in the world, dz (N + M,)) at this angle and opening."""
+        fingers = self.finger_xy.copy()
+        fingers[:, 0] += self.finger_side * 0.5 * (opening_m - self.reference_opening_m)
+        xy = np.concatenate([self.rigid_xy, fingers])
+        c, s = np.cos(angle_rad), np.sin(angle_rad)
+        return xy @ np.array([[c, s], [-s, c]]), np.concatenate([self.rigid_dz, self.finger_dz])
+
+
+def footprint_samples(points_xyz: np.ndarray, spacing_m: float = 0.004) -> tuple[np.ndarray, np.ndarray]:
+    """Samples (K, 2) over the xy convex hull of one convex shape's points (world offsets), every
+    ``spacing_m`` and at its corners, each with the shape's lowest z (K,): a conservative prism."""
+    p = np.asarray(points_xyz, dtype=np.float64)
+    lo, hi = p[:, :2].min(0), p[:, :2].max(0)
+    axes = [np.linspace(lo[i], hi[i], max(2, int(np.ceil((hi[i] - lo[i]) / spacing_m)) + 1)) for i in range(2)]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 2)
+    hull = _convex_hull_2d(p[:, :2])
+    if len(hull) >= 3:
+        edges = np.roll(hull, -1, axis=0) - hull
+        cross = edges[None, :, 0] * (grid[:, None, 1] - hull[None, :, 1]) - edges[None, :, 1] * (
+            grid[:, None, 0] - hull[None, :, 0])
+        grid = grid[np.all(cross >= -1e-9, axis=1)]
+    xy = np.concatenate([hull, grid])
+    return xy, np.full(len(xy), p[:, 2].min())
+
+
+def _convex_hull_2d(points: np.ndarray) -> np.ndarray:
+    """Counter-clockwise convex hull (monotone chain) of (N, 2) points."""
+    pts = np.unique(np.round(points, 9), axis=0)
+    if len(pts) < 3:
+        return pts
+
+    def turn(o, a, b) -> float:  # z of (a - o) x (b - o): > 0 for a left turn
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    def half(seq):
+        out: list = []
+        for q in seq:
+            while len(out) >= 2 and turn(out[-2], out[-1], q) <= 0:
+                out.pop()
+            out.append(q)
+        return out
+
+    lower, upper = half(pts), half(pts[::-1])
+    return np.array(lower[:-1] + upper[:-1])
+
+
+@dataclass(frozen=True)
+class HeightField:
+    """What a hand coming down from above would strike: walls, the floor and the observed surface.
+
+    The bin's inner square (side ``2 * bin_half_m``, centred on ``bin_center_xy``) is surrounded
+    by walls ``wall_top_m`` high; points within ``wall_margin_m`` of a wall's inner face count
+    as over it (tracking error and the contact offset); the floor is at z = 0. ``heights_m``
+    (J, K) gives the observed surface over cells of ``cell_m`` from ``origin_xy`` (``[ix, iy]``, x
+    along axis 0, as the grid map), NaN where nothing was seen; None: walls and floor only.
+    """
+
+    bin_half_m: float
+    wall_top_m: float
+    wall_margin_m: float = 0.01
+    bin_center_xy: tuple[float, float] = (0.0, 0.0)
+    heights_m: np.ndarray | None = None
+    origin_xy: tuple[float, float] = (0.0, 0.0)
+    cell_m: float = 0.005
+
+    def fixtures_at(self, xy: np.ndarray) -> np.ndarray:
+        """(N,) the height of the fixtures under world points ``xy`` (N, 2): the wall top over a
+        wall (and beyond it), the floor (0) inside the bin."""
+        return np.where(self.is_wall(xy), self.wall_top_m, 0.0)
+
+    def surface_at(self, xy: np.ndarray) -> np.ndarray:
+        """(N,) the observed surface under world points ``xy`` (N, 2); -inf where nothing was seen."""
+        xy = np.asarray(xy, dtype=np.float64)
+        h = np.full(len(xy), -np.inf)
+        if self.heights_m is not None:
+            n = np.array(self.heights_m.shape)
+            idx = np.floor((xy - np.asarray(self.origin_xy)) / self.cell_m).astype(np.int64)
+            on = np.all((idx >= 0) & (idx < n), axis=1)
+            seen = self.heights_m[idx[on, 0], idx[on, 1]]
+            h[on] = np.where(np.isfinite(seen), seen, -np.inf)
+        return h
+
+    def is_wall(self, xy: np.ndarray) -> np.ndarray:
+        """(N,) whether each world point counts as over a wall (or outside the bin)."""
+        rel = np.abs(np.asarray(xy, dtype=np.float64) - np.asarray(self.bin_center_xy))
+        return np.any(rel > self.bin_half_m - self.wall_margin_m, axis=1)
+
+
+def lowest_tcp_height(hand: HandShape, field: HeightField, xy, angle_rad: float, opening_m: float,
+                      fixture_clearance_m: float = 0.005, surface_clearance_m: float = 0.0) -> float:
+    """The lowest TCP height at which the hand at ``xy`` (world), ``angle_rad`` and ``opening_m``
+    clears the fixtures (walls and floor) by ``fixture_clearance_m`` and the observed surface by
+    ``surface_clearance_m``."""
+    offsets, dz = hand.footprint(angle_rad, opening_m)
+    points = offsets + np.asarray(xy, dtype=np.float64)[:2]
+    fixtures = field.fixtures_at(points) + fixture_clearance_m
+    surface = field.surface_at(points) + surface_clearance_m
+    return float(np.max(np.maximum(fixtures, surface) - dz))
+
+
+@dataclass(frozen=True)
+class ExecutableChoice:
+    """The grasp ``choose_executable`` kept: its ``rank`` among the candidates (0: the best),
+    the yaw of the two equivalent ones that needs the least raise (``angle_rad`` or + pi), the
+    metres the TCP must be raised over the asked height, and whether that still grips."""
+
+    grasp: Grasp
+    rank: int
+    yaw_rad: float
+    raised_m: float
+    executable: bool
+
+
+def choose_executable(candidates: list[Grasp], hand: HandShape, field: HeightField, grasp_depth_m: float,
+                      min_grip_depth_m: float, width_margin_m: float, max_opening_m: float,
+                      min_tcp_height_m: float = 0.0, fixture_clearance_m: float = 0.005
+                      ) -> ExecutableChoice | None:
+    """The first candidate (best first) the hand can execute, else the best one flagged not executable.
+
+    A candidate's ``center_xyz`` is the observed surface; the TCP is asked to go
+    ``grasp_depth_m`` below it, and may be raised (to clear walls, floor and surface) as long
+    as it stays ``min_grip_depth_m`` below the surface. Each candidate is tried at its two
+    equivalent yaws (a parallel gripper is symmetric, the hand and its camera are not). None
+    when there is no candidate.
+    """
+    fallback = None
+    for rank, grasp in enumerate(candidates):
+        target = grasp.center_xyz[2] - grasp_depth_m
+        opening = min(grasp.width_m + width_margin_m, max_opening_m)
+        best = None
+        for yaw in (grasp.angle_rad, grasp.angle_rad + np.pi):
+            need = max(min_tcp_height_m, lowest_tcp_height(hand, field, grasp.center_xyz, yaw, opening,
+                                                           fixture_clearance_m))
+            raised = max(0.0, need - target)
+            if best is None or raised < best[1] - 1e-9:
+                best = (yaw, raised)
+        executable = best[1] <= grasp_depth_m - min_grip_depth_m + 1e-9
+        choice = ExecutableChoice(grasp, rank, float(best[0]), float(best[1]), bool(executable))
+        if executable:
+            return choice
+        fallback = fallback or choice
+    return fallback

@@ -1,0 +1,35 @@
+"""Judging an executed grasp against the scene's ground truth. numpy only.
+
+``wall_margin_m``: how far a grasp centre lies from the nearest inner wall of the bin.
+``match_ground_truth``: the ground-truth grasp (``perception.labels.WorldGrasps``) that an
+executed grasp matches, if any: its centre within ``max_offset_m`` horizontally, its finger
+axis within ``max_angle_deg`` (mod 180 deg), and the fingers opened at least as wide as the
+ground-truth grasp's contacts are apart.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mvp_tasks.perception.labels import WorldGrasps
+
+
+def wall_margin_m(xy, bin_half_m: float, bin_center_xy=(0.0, 0.0)) -> float:
+    """Distance (m) from ``xy`` to the nearest inner wall face of a square bin; negative outside."""
+    rel = np.abs(np.asarray(xy, dtype=np.float64).reshape(-1)[:2] - np.asarray(bin_center_xy, dtype=np.float64))
+    return float(bin_half_m - rel.max())
+
+
+def match_ground_truth(center_xy, angle_rad: float, opening_m: float, truth: WorldGrasps,
+                       max_offset_m: float = 0.01, max_angle_deg: float = 30.0) -> int | None:
+    """Index into ``truth`` of the nearest ground-truth grasp the executed grasp matches, or None."""
+    if len(truth) == 0:
+        return None
+    xy = np.asarray(center_xy, dtype=np.float64).reshape(-1)[:2]
+    offset = np.linalg.norm(truth.center_m[:, :2] - xy, axis=1)
+    turn = np.abs(np.mod(truth.angle_rad - angle_rad + np.pi / 2, np.pi) - np.pi / 2)
+    ok = (offset <= max_offset_m) & (turn <= np.deg2rad(max_angle_deg)) & (truth.width_m <= opening_m)
+    if not ok.any():
+        return None
+    candidates = np.flatnonzero(ok)
+    return int(candidates[np.argmin(offset[candidates])])

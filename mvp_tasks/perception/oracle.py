@@ -1,0 +1,74 @@
+"""Perfect perception through the detector's interface: ``perception=oracle``.
+
+``OracleGraspPredictor.predict(depth_m, K)`` ignores what the depth image shows and returns the
+grasp maps that the ground-truth grasps of the current pile draw, as GG-CNN's training targets
+are drawn (Morrison et al., RSS 2018, Sec. IV-B): each visible ground-truth grasp fills the centre
+third of its rectangle with quality 1, its angle and its width; every other pixel has quality 0.
+The grasps come from ``tasks.ground_truth.SceneGroundTruth`` (the antipodal labels of
+``perception.labels``), projected into the camera at its current pose, and only those whose
+centre the depth image sees (occlusion respected, ``perception.labels.visible``) are drawn.
+Every controller runs with it unchanged; its success rate is the execution ceiling of the world.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mvp_tasks.perception.ggcnn import GraspPrediction
+from mvp_tasks.perception.labels import project_grasps, visible
+from mvp_tasks.perception.preprocessing import centre_crop, invalid_mask
+from mvp_tasks.perception.targets import GraspRect, rect_mask
+
+
+class OracleGraspPredictor:
+    """Grasp maps drawn from the pile's ground-truth grasps (Hydra schema = this constructor).
+
+    ``ground_truth``: a ``SceneGroundTruth`` attached to the env (passed at run time by the
+    experiment app); ``crop_size``: the centre square of the image the maps cover (GG-CNN's
+    default 300, so that the field of view matches the detector's); ``occlusion_tolerance_m``:
+    a grasp is drawn when the depth at its centre is within this of the object's top there.
+    """
+
+    def __init__(self, ground_truth=None, crop_size: int = 300, occlusion_tolerance_m: float = 0.01) -> None:
+        if isinstance(crop_size, bool) or not isinstance(crop_size, int) or crop_size < 1:
+            raise ValueError(f"perception.crop_size must be an integer >= 1, got {crop_size!r}")
+        if not (np.isfinite(occlusion_tolerance_m) and occlusion_tolerance_m > 0):
+            raise ValueError(f"perception.occlusion_tolerance_m must be a number > 0, got {occlusion_tolerance_m!r}")
+        self.ground_truth = ground_truth
+        self.crop_size = crop_size
+        self.occlusion_tolerance_m = float(occlusion_tolerance_m)
+
+    def predict(self, depth_m: np.ndarray, K: np.ndarray) -> GraspPrediction:
+        """The ground truth's grasp maps for the frame the wrist camera has just taken."""
+        from mvp_tasks.tasks.clutter_bin import wrist_camera_pose
+
+        if self.ground_truth is None:
+            raise RuntimeError("OracleGraspPredictor has no ground truth: build it through the experiment app "
+                               "(perception=oracle) or pass ground_truth=SceneGroundTruth(env)")
+        depth_m = np.asarray(depth_m, dtype=np.float32)
+        crop = centre_crop(depth_m.shape, self.crop_size, self.crop_size)
+        cam_to_world = wrist_camera_pose(self.ground_truth.env)
+        projected = project_grasps(self.ground_truth.grasps(), np.asarray(K, np.float64), cam_to_world,
+                                   crop.row0, crop.col0, crop.crop_size)
+        seen = projected.take(visible(projected, depth_m, self.occlusion_tolerance_m))
+        return draw_grasp_maps(seen.rows, depth_m[crop.row0:crop.row0 + crop.crop_size,
+                                                  crop.col0:crop.col0 + crop.crop_size], crop)
+
+
+def draw_grasp_maps(rows: np.ndarray, depth_crop_m: np.ndarray, crop) -> GraspPrediction:
+    """Maps over a crop from grasp rows (M, 5) [row, col, angle, width_px, length_px] in crop pixels:
+    quality 1 over each rectangle's centre third (later grasps overwrite earlier ones), 0 elsewhere."""
+    shape = depth_crop_m.shape
+    quality = np.zeros(shape, np.float32)
+    angle = np.zeros(shape, np.float32)
+    width = np.zeros(shape, np.float32)
+    for row in np.asarray(rows, dtype=np.float64).reshape(-1, 5):
+        rect = GraspRect.from_row(row)
+        rr, cc = rect_mask(rect, shape, width_fraction=1.0 / 3.0)
+        quality[rr, cc] = 1.0
+        angle[rr, cc] = rect.angle_rad
+        width[rr, cc] = rect.width_px
+    valid = ~invalid_mask(depth_crop_m)
+    quality[~valid] = 0.0
+    return GraspPrediction(quality=quality, angle_rad=angle, width_px=width,
+                           depth_m=np.where(valid, depth_crop_m, np.nan).astype(np.float32), valid=valid, crop=crop)

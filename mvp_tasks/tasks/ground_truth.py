@@ -1,0 +1,122 @@
+"""The simulator's ground truth about the pile in the bin: its grasps and what lies where.
+
+``SceneGroundTruth(env)`` reads the objects' poses and convex parts from a ClutterBin-v1 env
+and computes, once per state of the pile, the collision-free antipodal grasps that
+``perception.labels.label_pile`` draws training labels from (the same rules: friction cone,
+opening, finger, neighbour and wall clearance). The perfect-perception detector
+(``perception.oracle``) and the per-attempt judge of the pick loop both read it. The pile's
+state is its objects' poses: any object that moved more than ``move_tolerance_m`` (or turned
+noticeably) since the last computation makes the next query recompute.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mvp_tasks.perception.labels import (
+    BinSpec,
+    LabelConfig,
+    Solid,
+    WorldGrasps,
+    label_pile,
+    make_solid,
+    part_heights,
+    pose_matrix,
+)
+
+#: Objects parked off-stage by the task (removed from play) have x beyond this.
+_PARKED_X_M = 2.0
+#: Below this height above the floor a surface is the floor itself.
+_FLOOR_M = 0.002
+
+
+class SceneGroundTruth:
+    """Ground-truth grasps (``grasps()``) and surface owner (``object_under(xy)``) of ``env``'s pile.
+
+    ``object_index`` of the grasps indexes ``env.objects``. ``seed``: the label sampling's
+    stream, combined with the pile's seed and the number of recomputations, so the same pile
+    and history give the same grasps.
+    """
+
+    def __init__(self, env, config: LabelConfig | None = None, seed: int = 0,
+                 move_tolerance_m: float = 0.002) -> None:
+        self.config = config or LabelConfig()
+        self.seed = int(seed)
+        self.move_tolerance_m = float(move_tolerance_m)
+        self.recomputations = 0
+        self._env = None
+        self._state = None
+        if env is not None:
+            self.attach(env)
+
+    def attach(self, env) -> None:
+        self._env = env.unwrapped
+        self._state = None
+
+    @property
+    def env(self):
+        """The (unwrapped) env it reads."""
+        if self._env is None:
+            raise RuntimeError("SceneGroundTruth has no env: pass env= or call attach(env)")
+        return self._env
+
+    @property
+    def bin_spec(self) -> BinSpec:
+        env = self._env
+        return BinSpec(inner_m=env.BIN_INNER_M, wall_height_m=env.BIN_WALL_HEIGHT_M)
+
+    def _poses(self) -> np.ndarray:
+        return self._env.object_poses().astype(np.float64)
+
+    def _current(self) -> dict:
+        if self._env is None:
+            raise RuntimeError("SceneGroundTruth has no env: pass env= or call attach(env)")
+        poses = self._poses()
+        seed = int(self._env._episode_seed[0])
+        state = self._state
+        if state is not None and state["pile_seed"] == seed and state["poses"].shape == poses.shape:
+            moved = np.linalg.norm(poses[:, :3] - state["poses"][:, :3], axis=1)
+            turned = 1.0 - np.abs(np.einsum("ij,ij->i", poses[:, 3:], state["poses"][:, 3:]))
+            if np.all(moved <= self.move_tolerance_m) and np.all(turned <= 1e-4):
+                return state
+        self.recomputations += 1
+        keep = np.flatnonzero(poses[:, 0] < _PARKED_X_M)
+        models = self._env.object_models
+        solids = [make_solid(models[i].collision_parts, pose_matrix(poses[i])) for i in keep]
+        self._state = {"pile_seed": seed, "poses": poses, "keep": keep, "solids": solids,
+                       "n": self.recomputations, "grasps": None}
+        return self._state
+
+    def grasps(self) -> WorldGrasps:
+        """Every ground-truth grasp of the pile as it lies now (``object_index`` into ``env.objects``)."""
+        state = self._current()
+        if state["grasps"] is None:
+            keep = state["keep"]
+            models = self._env.object_models
+            rng = np.random.default_rng([self.seed, state["pile_seed"], state["n"]])
+            found = label_pile([models[i].collision_parts for i in keep], state["poses"][keep], rng,
+                               self.config, self.bin_spec)
+            state["grasps"] = WorldGrasps(**{**found.__dict__, "object_index": keep[found.object_index]})
+        return state["grasps"]
+
+    def object_under(self, xy) -> int | None:
+        """The object whose top surface is the highest over world ``xy`` (index into ``env.objects``),
+        or None where the floor (or nothing in the bin) is."""
+        state = self._current()
+        top, owner = surface_owner(state["solids"], np.asarray(xy, dtype=np.float64).reshape(1, 2))
+        return None if owner[0] < 0 or top[0] < _FLOOR_M else int(state["keep"][owner[0]])
+
+
+def surface_owner(solids: list[Solid], xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(top height (K,), index of the solid that is the top (K,), -1 for none) over points ``xy`` (K, 2)."""
+    top = np.full(len(xy), -np.inf)
+    owner = np.full(len(xy), -1, np.int64)
+    for k, solid in enumerate(solids):
+        inside = np.all((xy >= solid.part_bounds[:, 0, None, :2]) & (xy <= solid.part_bounds[:, 1, None, :2]),
+                        axis=2)  # (P, K)
+        for p in np.flatnonzero(inside.any(axis=1)):
+            h = part_heights(solid.normals[p], solid.offsets[p], xy)
+            higher = h > top
+            top = np.where(higher, h, top)
+            owner = np.where(higher, k, owner)
+    return top, owner
