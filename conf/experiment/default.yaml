@@ -7,8 +7,9 @@ max_consecutive_failures: 5
 min_quality: 0.1              # no pickable cell of at least this quality ends the pile
 max_reach_steps: 200          # 20 s of reaching at 10 Hz: a policy that never stops is cut off
 grasp_depth_m: 0.02           # the TCP goes this far below the observed surface at the grasp
-grasp_candidates: 100         # the map's best cells checked, best first, for one the hand clears (1: the best as it is)
-min_grip_depth_m: 0.005       # ... raised to clear walls and surface, the fingertips still reach this far below it
+grasp_candidates: 1000         # the map's best cells checked, best first, for one the hand clears (1: the best as it is)
+min_grip_depth_m: 0.015       # ... raised to clear walls and surface, the fingertips still reach this far below it (or the floor)
+attempt_unexecutable: false   # none executable ends the pile (no_grasp); true: execute the best one anyway
 judge_grasps: false           # true: grasp_valid against the pile's ground-truth grasps (~1 s per attempt)
 record_video: false           # true: videos/pileNNN.mp4 (overview + wrist depth)
 torch_threads: 1              # fixed for reproducible GG-CNN outputs

@@ -10,7 +10,7 @@ TCP must be high enough that every sample clears the field under it:
     z_tcp >= max_s (max(fixture(xy_s) + fixture clearance, surface(xy_s) + surface clearance) - dz_s)
 
 :func:`lowest_tcp_height` gives that height; :func:`choose_executable` walks a ranked list of
-candidate grasps and keeps the first whose fingers still reach ``min_grip_depth_m`` below the
+candidate grasps and keeps the first whose fingertips still reach ``min_grip_depth_m`` below the
 surface after being raised that far. numpy only (the simulator adapter builds the
 :class:`HandShape` from the robot's collision shapes).
 """
@@ -22,6 +22,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from mvp_tasks.interfaces import Grasp
+
+
+#: A grasp whose fingertips end within this of the lowest the floor allows still grips a flat object.
+FLOOR_TOLERANCE_M = 0.005
 
 
 @dataclass(frozen=True)
@@ -146,12 +150,14 @@ def lowest_tcp_height(hand: HandShape, field: HeightField, xy, angle_rad: float,
 @dataclass(frozen=True)
 class ExecutableChoice:
     """The grasp ``choose_executable`` kept: its ``rank`` among the candidates (0: the best),
-    the yaw of the two equivalent ones that needs the least raise (``angle_rad`` or + pi), the
-    metres the TCP must be raised over the asked height, and whether that still grips."""
+    the yaw of the two equivalent ones (``angle_rad`` or + pi) and the finger opening that need
+    the least raise, the metres the TCP must be raised over the asked height, and whether the
+    fingertips then still grip."""
 
     grasp: Grasp
     rank: int
     yaw_rad: float
+    opening_m: float
     raised_m: float
     executable: bool
 
@@ -164,23 +170,32 @@ def choose_executable(candidates: list[Grasp], hand: HandShape, field: HeightFie
 
     A candidate's ``center_xyz`` is the observed surface; the TCP is asked to go
     ``grasp_depth_m`` below it, and may be raised (to clear walls, floor and surface) as long
-    as it stays ``min_grip_depth_m`` below the surface. Each candidate is tried at its two
-    equivalent yaws (a parallel gripper is symmetric, the hand and its camera are not). None
-    when there is no candidate.
+    as the fingertips (the fingers' lowest point, ``hand.finger_dz.min()`` below the TCP) still
+    reach ``min_grip_depth_m`` below the surface, or come within ``FLOOR_TOLERANCE_M`` of the
+    lowest the floor lets them (``min_tcp_height_m``): a flat object is gripped as low as it goes.
+    Each candidate is tried at its two equivalent yaws (a parallel gripper is symmetric, the hand
+    and its camera are not) and with the fingers opened to its width plus ``width_margin_m``, then
+    (when the fingers would come down on the object) to ``max_opening_m``. None when there is no
+    candidate.
     """
     fallback = None
+    fingertip_dz = float(np.min(hand.finger_dz))
     for rank, grasp in enumerate(candidates):
         target = grasp.center_xyz[2] - grasp_depth_m
-        opening = min(grasp.width_m + width_margin_m, max_opening_m)
+        highest = max(grasp.center_xyz[2] - min_grip_depth_m - fingertip_dz, min_tcp_height_m + FLOOR_TOLERANCE_M)
+        asked = min(grasp.width_m + width_margin_m, max_opening_m)
         best = None
-        for yaw in (grasp.angle_rad, grasp.angle_rad + np.pi):
-            need = max(min_tcp_height_m, lowest_tcp_height(hand, field, grasp.center_xyz, yaw, opening,
-                                                           fixture_clearance_m))
-            raised = max(0.0, need - target)
-            if best is None or raised < best[1] - 1e-9:
-                best = (yaw, raised)
-        executable = best[1] <= grasp_depth_m - min_grip_depth_m + 1e-9
-        choice = ExecutableChoice(grasp, rank, float(best[0]), float(best[1]), bool(executable))
+        for opening in dict.fromkeys((asked, max_opening_m)):
+            for yaw in (grasp.angle_rad, grasp.angle_rad + np.pi):
+                need = max(min_tcp_height_m, lowest_tcp_height(hand, field, grasp.center_xyz, yaw, opening,
+                                                               fixture_clearance_m))
+                raised = max(0.0, need - target)
+                if best is None or raised < best[2] - 1e-9:
+                    best = (yaw, opening, raised)
+            if target + best[2] <= highest + 1e-9:
+                break
+        executable = target + best[2] <= highest + 1e-9
+        choice = ExecutableChoice(grasp, rank, float(best[0]), float(best[1]), float(best[2]), bool(executable))
         if executable:
             return choice
         fallback = fallback or choice

@@ -77,7 +77,8 @@ class PandaArm:
     the fingers open to ``width + grasp_width_margin_m``, at most ``max_opening_m``;
     ``min_tcp_height_m``: the lowest fingertip centre (TCP) above the bin floor a grasp may
     ask for (the fingertips reach ~1 cm below it); ``lift_height_m``: TCP height of the lift
-    and transport; ``velocity_scale`` / ``acceleration_scale``: fractions of the Panda's
+    and transport; ``release_height_m``: the TCP goes down to this height over the drop bin
+    before the fingers open (an object released from the transport height bounces out); ``velocity_scale`` / ``acceleration_scale``: fractions of the Panda's
     joint limits for the timed motions; ``gripper_speed_mps``: the rate the opening
     changes; ``collision_force_n``: a contact force between robot and bins/ground above this
     aborts the motion (``"collision"``); ``contact_stop_force_n``: the descent stops when
@@ -94,13 +95,15 @@ class PandaArm:
                  start_jitter_m: float = 0.05, workspace_half_xy_m: float = 0.15,
                  pregrasp_height_m: float = 0.05, grasp_width_margin_m: float = 0.02,
                  max_opening_m: float = PANDA_MAX_OPENING_M, min_tcp_height_m: float = 0.012,
-                 lift_height_m: float = 0.25, velocity_scale: float = 0.5, acceleration_scale: float = 0.5,
+                 lift_height_m: float = 0.25, release_height_m: float = 0.15, velocity_scale: float = 0.5,
+                 acceleration_scale: float = 0.5,
                  gripper_speed_mps: float = 0.1, collision_force_n: float = 50.0,
                  contact_stop_force_n: float = 20.0, settle_timeout_s: float = 1.0,
                  avoid_walls: bool = True, wall_clearance_m: float = 0.005, seed: int = 0):
         positive = dict(speed_mps=speed_mps, control_period_s=control_period_s, z_max_m=z_max_m,
                         z_min_m=z_min_m, pregrasp_height_m=pregrasp_height_m, max_opening_m=max_opening_m,
                         min_tcp_height_m=min_tcp_height_m, lift_height_m=lift_height_m,
+                        release_height_m=release_height_m,
                         velocity_scale=velocity_scale, acceleration_scale=acceleration_scale,
                         gripper_speed_mps=gripper_speed_mps, collision_force_n=collision_force_n,
                         contact_stop_force_n=contact_stop_force_n, settle_timeout_s=settle_timeout_s,
@@ -130,6 +133,7 @@ class PandaArm:
         self.max_opening_m = float(max_opening_m)
         self.min_tcp_height_m = float(min_tcp_height_m)
         self.lift_height_m = float(lift_height_m)
+        self.release_height_m = float(release_height_m)
         self.velocity_limits_radps = PANDA_VELOCITY_LIMITS_RADPS * velocity_scale
         self.acceleration_limits_radps2 = PANDA_ACCELERATION_LIMITS_RADPS2 * acceleration_scale
         self.gripper_speed_mps = float(gripper_speed_mps)
@@ -538,10 +542,12 @@ class PandaArm:
                      min_grip_depth_m: float) -> ExecutableChoice | None:
         """The first of ``candidates`` (best first) whose hand clears ``surface`` while the fingers
         still reach ``min_grip_depth_m`` below the grasp's surface, asked to go ``grasp_depth_m``
-        below it (:func:`~mvp_tasks.arm.clearance.choose_executable`); the first one outright
-        without ``avoid_walls``. None without candidates."""
+        below it, opened to its width + ``grasp_width_margin_m`` or, failing that, fully
+        (:func:`~mvp_tasks.arm.clearance.choose_executable`); the first one outright without
+        ``avoid_walls``. None without candidates."""
         if not self.avoid_walls:
-            return ExecutableChoice(candidates[0], 0, candidates[0].angle_rad, 0.0, True) if candidates else None
+            return (ExecutableChoice(candidates[0], 0, candidates[0].angle_rad, self.opening_for(candidates[0]), 0.0,
+                                     True) if candidates else None)
         return choose_executable(candidates, self.hand_shape, surface, grasp_depth_m, min_grip_depth_m,
                                  self.grasp_width_margin_m, self.max_opening_m, self.min_tcp_height_m,
                                  self.wall_clearance_m)
@@ -599,14 +605,23 @@ class PandaArm:
         if status != "done":
             return self._outcome(status, closed_s, f"{status} in the transport", phase="transport",
                                  object_index=held, **closed)
+        over_drop_bin = self._ik_tcp.forward(self._q_full(self._q_cmd))
+        if over_drop_bin[2, 3] > self.release_height_m:
+            over_drop_bin[2, 3] = self.release_height_m
+            if self._move_line(over_drop_bin, "lower") == "collision":
+                return self._outcome("collision", closed_s, "collision lowering into the drop bin", phase="release",
+                                     object_index=held, **closed)
+        still_held = held in self._contacts().pinched_objects
         self._move_fingers(self._finger_limits[0, 1])
         for _ in range(int(round(self.settle_timeout_s / self._sim_dt)) // 5):
             if env.count_objects_in_drop_bin() > in_drop_bin and self._object_resting(held):
                 break
             self._hold(5)
         reason = "success" if env.count_objects_in_drop_bin() > in_drop_bin else "dropped"
-        return self._outcome(reason, closed_s, "" if reason == "success" else "the drop bin did not gain it",
-                             phase="release",
+        detail = "" if reason == "success" else (
+            "the drop bin did not gain it: " + ("it left the drop bin after the release" if still_held
+                                                else "it slipped out before the release"))
+        return self._outcome(reason, closed_s, detail, phase="release" if still_held else "transport",
                              object_index=held, **closed)
 
     def _outcome(self, reason: str, closed_s: float | None = None, detail: str = "", phase: str = "",

@@ -28,11 +28,17 @@ def mpph(mean_time_s: float, success_rate: float) -> float:
 
 
 def summarize(records: list[dict]) -> dict:
-    """The paper's metrics over attempt records (each with success, sim_time_s, viewpoints, pile)."""
-    n = len(records)
-    k = sum(bool(r["success"]) for r in records)
-    times = np.array([r["sim_time_s"] for r in records], dtype=float)
-    views = np.array([r["viewpoints"] for r in records], dtype=float)
+    """The paper's metrics over attempt records (each with success, sim_time_s, viewpoints, pile).
+
+    An attempt is an executed grasp: a "no_grasp" record (the map held nothing the hand could
+    execute, which ends the pile) is counted in ``no_grasp`` and ``reasons``, not in the attempts,
+    the success rate, the times or the viewpoints.
+    """
+    grasps = [r for r in records if r["reason"] != "no_grasp"]
+    n = len(grasps)
+    k = sum(bool(r["success"]) for r in grasps)
+    times = np.array([r["sim_time_s"] for r in grasps], dtype=float)
+    views = np.array([r["viewpoints"] for r in grasps], dtype=float)
     rate = k / n if n else float("nan")
     mean_time = float(times.mean()) if n else float("nan")
     lo, hi = wilson_interval(k, n)
@@ -42,6 +48,7 @@ def summarize(records: list[dict]) -> dict:
     return {
         "attempts": n,
         "successes": k,
+        "no_grasp": len(records) - n,
         "success_rate": rate,
         "success_rate_ci95": [lo, hi],
         "mean_time_s": mean_time,
@@ -54,8 +61,8 @@ def summarize(records: list[dict]) -> dict:
     }
 
 
-#: Every way an attempt ends (``record["reason"]``): the arm's grasp outcomes and "no_grasp".
-ATTEMPT_REASONS = ("success", "missed", "dropped", "collision", "unreachable", "timeout", "no_grasp")
+#: Every way an attempt (an executed grasp) ends: ``record["reason"]``, the arm's grasp outcomes.
+ATTEMPT_REASONS = ("success", "missed", "dropped", "collision", "unreachable", "timeout")
 #: Grasps whose centre lies closer than this to an inner wall count as "near a wall".
 NEAR_WALL_M = 0.05
 
@@ -67,7 +74,8 @@ def _rate(numerator: int, denominator: int) -> float:
 def diagnose(records: list[dict]) -> dict:
     """Why attempts ended, from the records' diagnostic fields (absent fields count as unknown).
 
-    ``reason_share``: each reason's share of the attempts; ``collision_near_wall`` /
+    ``reason_share``: each reason's share of the attempts (executed grasps, as in ``summarize``);
+    ``collision_near_wall`` /
     ``collision_far_from_wall``: the collision rate of executed grasps centred within / beyond
     ``NEAR_WALL_M`` of an inner wall (``near_wall_share``: the share of executed grasps near a
     wall); ``aimed_at_floor``: the share of executed grasps with no object under the centre;
@@ -75,6 +83,7 @@ def diagnose(records: list[dict]) -> dict:
     ``valid_but_failed``: of those valid ones, the share that failed (execution failures of grasps
     that were right); ``judged``: how many attempts were judged.
     """
+    records = [r for r in records if r["reason"] != "no_grasp"]
     n = len(records)
     reasons = {reason: 0 for reason in ATTEMPT_REASONS}
     for r in records:

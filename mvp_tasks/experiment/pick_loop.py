@@ -6,7 +6,7 @@ follow its velocity at 0.1 m/s; when the policy stops, execute the best of the m
 the hand can execute (``arm.clearance``: it clears the walls and the observed surface). A failed
 grasp goes into the failure map. A pile ends when the bin is empty, after ``max_attempts``
 attempts or ``max_consecutive_failures`` failures in a row, or when no grasp reaches
-``min_quality``.
+``min_quality`` or none can be executed ("no_grasp").
 
 Results are written as they happen (``results.jsonl``, one fsynced line per attempt). A run
 into a folder that already holds results resumes: finished piles are skipped and a pile cut
@@ -42,8 +42,10 @@ class ExperimentSettings:
     observed at the grasp (the arm still stops on contact and above the floor);
     ``grasp_candidates``: how many of the map's best cells are checked, best first, for one the
     hand can execute (its fingers and body clear the walls and the observed surface while the
-    fingertips still reach ``min_grip_depth_m`` below the grasp's surface); 1 executes the map's
-    best grasp as it is. ``judge_grasps``: compare every executed grasp with the ground-truth
+    fingertips still reach ``min_grip_depth_m`` below the grasp's surface, or as low as the floor
+    lets them); 1 executes the map's
+    best grasp as it is. When none of them is executable the pile ends ("no_grasp"), unless
+    ``attempt_unexecutable``, which executes the best one all the same. ``judge_grasps``: compare every executed grasp with the ground-truth
     grasps of the settled pile (``grasp_valid`` in the record; about 1 s per attempt).
     """
 
@@ -54,8 +56,9 @@ class ExperimentSettings:
     min_quality: float = 0.1
     max_reach_steps: int = 200
     grasp_depth_m: float = 0.02
-    grasp_candidates: int = 100
-    min_grip_depth_m: float = 0.005
+    grasp_candidates: int = 1000
+    min_grip_depth_m: float = 0.015
+    attempt_unexecutable: bool = False
     judge_grasps: bool = False
     record_video: bool = False
     torch_threads: int = 1
@@ -75,9 +78,8 @@ class ExperimentSettings:
             raise ValueError(f"experiment.max_reach_steps must be >= 1, got {self.max_reach_steps}")
         if self.grasp_candidates < 1:
             raise ValueError(f"experiment.grasp_candidates must be >= 1, got {self.grasp_candidates}")
-        if not 0.0 <= self.min_grip_depth_m <= self.grasp_depth_m:
-            raise ValueError(f"experiment.min_grip_depth_m must be in [0, grasp_depth_m={self.grasp_depth_m}] m, "
-                             f"got {self.min_grip_depth_m}")
+        if not 0.0 <= self.min_grip_depth_m <= 0.1:
+            raise ValueError(f"experiment.min_grip_depth_m must be in [0, 0.1] m, got {self.min_grip_depth_m}")
         if self.torch_threads < 1:
             raise ValueError(f"experiment.torch_threads must be >= 1, got {self.torch_threads}")
 
@@ -134,14 +136,18 @@ def run_attempt(world: PickWorld, settings: ExperimentSettings, video=None) -> d
     surface = arm.walls(grid.mean_height(), grid.spec.origin_xy, grid.spec.cell_size_m)
     choice = arm.choose_grasp(grid.grasp_candidates(settings.grasp_candidates), surface, settings.grasp_depth_m,
                               settings.min_grip_depth_m)
-    if choice is None or choice.grasp.quality < settings.min_quality:
+    unexecutable = choice is not None and not choice.executable and not settings.attempt_unexecutable
+    if choice is None or choice.grasp.quality < settings.min_quality or unexecutable:
         record.update(success=False, reason="no_grasp", sim_time_s=float(arm.sim_time_s), transport_time_s=0.0,
                       quality=None if choice is None else choice.grasp.quality,
-                      entropy=None if choice is None else choice.grasp.entropy, grasp=None)
+                      entropy=None if choice is None else choice.grasp.entropy, grasp=None,
+                      detail="no grasp the hand can execute" if unexecutable else "no grasp of min_quality")
     else:
         grasp = choice.grasp
-        record.update(_ground_truth_fields(world, settings, grasp, arm.opening_for(grasp)))
-        target = replace(grasp, center_xyz=grasp.center_xyz - np.array([0.0, 0.0, settings.grasp_depth_m]))
+        record.update(_ground_truth_fields(world, settings, grasp, choice.opening_m))
+        # the arm opens to the target's width plus its margin: the opening the choice needs
+        target = replace(grasp, center_xyz=grasp.center_xyz - np.array([0.0, 0.0, settings.grasp_depth_m]),
+                         width_m=max(0.0, choice.opening_m - arm.grasp_width_margin_m))
         outcome = arm.execute_grasp(target, surface)
         if not outcome.success:
             grid.add_failure(grasp.center_xyz[:2])
@@ -152,6 +158,7 @@ def run_attempt(world: PickWorld, settings: ExperimentSettings, video=None) -> d
                              "width_m": grasp.width_m},
                       grasp_observations=int(grid.observation_count[_cell_of(grid, grasp)]),
                       candidate_rank=choice.rank, executable=choice.executable,
+                      opening_m=round(arm.opening_for(target), 4),
                       wall_margin_m=round(wall_margin_m(grasp.center_xyz, world.env.unwrapped.BIN_INNER_M / 2), 4),
                       raised_m=round(float(outcome.depth_raised_m), 4), phase=outcome.phase,
                       struck_link=outcome.struck_link or None, struck_fixture=outcome.struck_fixture or None,

@@ -22,6 +22,7 @@ class Run:
     sort_key: tuple
     controller: dict
     records: list[dict]
+    piles: list[dict]
 
     @property
     def summary(self) -> dict:
@@ -55,12 +56,12 @@ def find_runs(root: Path) -> list[Run]:
         detector = str(config.get("perception", {}).get("_target_", "")).rsplit(".", 1)[-1]
         if detector == "OracleGraspPredictor":
             label, key = f"{label}, oracle perception", (-1, *key)
-        runs.append(Run(results.parent, label, key, controller, records))
+        runs.append(Run(results.parent, label, key, controller, records, read_results(results.parent / "piles.jsonl")))
     return sorted(runs, key=lambda r: r.sort_key)
 
 
 COLUMNS = ("configuration", "success_rate_pct", "success_ci95_pct", "mean_time_s", "mpph", "mpph_ci95",
-           "mean_viewpoints", "attempts", "piles")
+           "mean_viewpoints", "attempts", "piles", "objects_cleared_pct", "no_grasp")
 DIAGNOSTIC_COLUMNS = (*(f"{reason}_pct" for reason in ATTEMPT_REASONS), "collision_near_wall_pct",
                       "collision_far_from_wall_pct", "near_wall_pct", "aimed_at_floor_pct", "judged",
                       "grasp_valid_pct", "valid_but_failed_pct")
@@ -89,6 +90,12 @@ def _fmt(value: float) -> str:
     return "-" if value != value else f"{value:.0f}"
 
 
+def objects_cleared_pct(piles: list[dict]) -> float:
+    """Objects picked into the drop bin, in percent of the objects the finished piles started with."""
+    objects = sum(p["objects"] for p in piles)
+    return 100.0 * sum(p["picked"] for p in piles) / objects if objects else float("nan")
+
+
 def table_rows(runs: list[Run]) -> list[dict]:
     rows = []
     for run in runs:
@@ -105,6 +112,8 @@ def table_rows(runs: list[Run]) -> list[dict]:
             "mean_viewpoints": s["mean_viewpoints"],
             "attempts": s["attempts"],
             "piles": s["piles"],
+            "objects_cleared_pct": objects_cleared_pct(run.piles),
+            "no_grasp": s["no_grasp"],
         })
     return rows
 
@@ -120,17 +129,20 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
         writer.writeheader()
         writer.writerows({**r, **d} for r, d in zip(rows, diagnostics))
     lines = [
-        "| Configuration | Success rate (%) | 95 % CI | Mean time per pick (s) | MPPH | MPPH 95 % CI | Mean viewpoints | Attempts | Piles |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| Configuration | Success rate (%) | 95 % CI | Mean time per pick (s) | MPPH | MPPH 95 % CI | Mean viewpoints "
+        "| Attempts | Piles | Objects cleared (%) | Piles ended, no grasp |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         lines.append(f"| {r['configuration']} | {r['success_rate_pct']:.1f} | {r['success_ci95_pct']} | "
                      f"{r['mean_time_s']:.2f} | {r['mpph']:.0f} | {r['mpph_ci95']} | {r['mean_viewpoints']:.1f} | "
-                     f"{r['attempts']} | {r['piles']} |")
+                     f"{r['attempts']} | {r['piles']} | {_fmt(r['objects_cleared_pct'])} | {r['no_grasp']} |")
     lines.append("")
     lines.append("Success-rate intervals are Wilson 95 % intervals over attempts; the MPPH interval follows "
                  "from them at the observed mean time. Times are simulated seconds from the start of the "
-                 "reach until the gripper closed (Morrison et al. 2019, Sec. VI).")
+                 "reach until the gripper closed (Morrison et al. 2019, Sec. VI). An attempt is an executed "
+                 "grasp; a pile whose map holds no grasp the hand can execute ends without one (last column). "
+                 "Objects cleared: picked, of the objects the piles started with.")
     lines += ["", "**Why attempts ended** (% of attempts; collision rates of executed grasps by the distance from "
               f"the grasp centre to the nearest inner wall, {NEAR_WALL_M * 100:.0f} cm apart; valid: the grasp "
               "matches a ground-truth grasp of the pile, judged with `experiment.judge_grasps=true`):", "",

@@ -51,20 +51,30 @@ class OracleGraspPredictor:
         projected = project_grasps(self.ground_truth.grasps(), np.asarray(K, np.float64), cam_to_world,
                                    crop.row0, crop.col0, crop.crop_size)
         seen = projected.take(visible(projected, depth_m, self.occlusion_tolerance_m))
-        return draw_grasp_maps(seen.rows, depth_m[crop.row0:crop.row0 + crop.crop_size,
-                                                  crop.col0:crop.col0 + crop.crop_size], crop)
+        return draw_grasp_maps(seen.rows, seen.depth_m, depth_m[crop.row0:crop.row0 + crop.crop_size,
+                                                               crop.col0:crop.col0 + crop.crop_size],
+                               crop, self.occlusion_tolerance_m)
 
 
-def draw_grasp_maps(rows: np.ndarray, depth_crop_m: np.ndarray, crop) -> GraspPrediction:
+def draw_grasp_maps(rows: np.ndarray, surface_depth_m: np.ndarray, depth_crop_m: np.ndarray, crop,
+                    tolerance_m: float = 0.01) -> GraspPrediction:
     """Maps over a crop from grasp rows (M, 5) [row, col, angle, width_px, length_px] in crop pixels:
-    quality 1 over each rectangle's centre third (later grasps overwrite earlier ones), 0 elsewhere."""
+    quality 1 over each rectangle's centre third (later grasps overwrite earlier ones), 0 elsewhere.
+
+    Only pixels whose depth lies within ``tolerance_m`` of the grasp's surface depth there
+    (``surface_depth_m``, (M,)) are drawn: a pixel of the centre third that sees the floor
+    beside a thin object, or through a ring's hole, is not a grasp at its own depth.
+    """
     shape = depth_crop_m.shape
     quality = np.zeros(shape, np.float32)
     angle = np.zeros(shape, np.float32)
     width = np.zeros(shape, np.float32)
-    for row in np.asarray(rows, dtype=np.float64).reshape(-1, 5):
+    surface_depth_m = np.asarray(surface_depth_m, dtype=np.float64).reshape(-1)
+    for row, surface in zip(np.asarray(rows, dtype=np.float64).reshape(-1, 5), surface_depth_m):
         rect = GraspRect.from_row(row)
         rr, cc = rect_mask(rect, shape, width_fraction=1.0 / 3.0)
+        on_surface = np.abs(depth_crop_m[rr, cc] - surface) <= tolerance_m
+        rr, cc = rr[on_surface], cc[on_surface]
         quality[rr, cc] = 1.0
         angle[rr, cc] = rect.angle_rad
         width[rr, cc] = rect.width_px

@@ -39,6 +39,18 @@ def test_summary_fields():
     assert s["mean_viewpoints"] == pytest.approx(40.0)
     assert s["reasons"] == {"success": 2, "missed": 1}
     assert s["success_rate_ci95"][0] < 2 / 3 < s["success_rate_ci95"][1]
+    assert s["no_grasp"] == 0
+
+
+def test_a_pile_ending_without_a_grasp_is_not_an_attempt():
+    records = [
+        {"pile": 0, "success": True, "sim_time_s": 10.0, "viewpoints": 40, "reason": "success"},
+        {"pile": 0, "success": False, "sim_time_s": 3.0, "viewpoints": 30, "reason": "no_grasp"},
+    ]
+    s = summarize(records)
+    assert (s["attempts"], s["successes"], s["no_grasp"], s["piles"]) == (1, 1, 1, 1)
+    assert s["success_rate"] == 1.0 and s["mean_time_s"] == 10.0 and s["mean_viewpoints"] == 40.0
+    assert s["reasons"] == {"success": 1, "no_grasp": 1}
 
 
 def test_results_file_drops_a_partial_last_line_and_appends_after_it(tmp_path):

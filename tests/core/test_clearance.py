@@ -1,0 +1,100 @@
+"""The hand's clearance over walls, floor and an observed surface, on hand-made shapes and height maps."""
+
+import numpy as np
+import pytest
+
+from mvp_tasks.arm.clearance import HandShape, HeightField, choose_executable, footprint_samples, lowest_tcp_height
+from mvp_tasks.interfaces import Grasp
+
+WALL_TOP = 0.05
+BIN_HALF = 0.15
+MARGIN = 0.01
+
+
+def _box(cx, cy, hx, hy, z_bottom):
+    corners = np.array([[cx + sx * hx, cy + sy * hy, z] for sx in (-1, 1) for sy in (-1, 1)
+                        for z in (z_bottom, z_bottom + 0.01)])
+    return footprint_samples(corners)
+
+
+def _hand(opening=0.04, camera=False):
+    """Fingers 1 cm thick (along the finger axis, x at angle 0) and 2 cm wide, reaching 1 cm below
+    the TCP; a palm 20 cm x 6 cm, 5.8 cm above it; with ``camera`` a 2 cm block on the palm's +y
+    side, 2 cm above the TCP."""
+    rigid = [_box(0.0, 0.0, 0.10, 0.03, 0.058)]
+    if camera:
+        rigid.append(_box(0.0, 0.05, 0.02, 0.02, 0.02))
+    fingers = [_box(side * (opening / 2 + 0.005), 0.0, 0.005, 0.01, -0.01) for side in (-1, 1)]
+    sides = np.concatenate([np.full(len(f[0]), side) for f, side in zip(fingers, (-1, 1))])
+    return HandShape(np.concatenate([r[0] for r in rigid]), np.concatenate([r[1] for r in rigid]),
+                     np.concatenate([f[0] for f in fingers]), np.concatenate([f[1] for f in fingers]), sides,
+                     opening)
+
+
+def _field(heights=None):
+    return HeightField(BIN_HALF, WALL_TOP, MARGIN, (0.0, 0.0), heights, (-0.17, -0.17), 0.005)
+
+
+def test_footprint_samples_cover_the_shape_with_its_lowest_point():
+    xy, dz = footprint_samples(np.array([[0, 0, 0.03], [0.02, 0, 0.01], [0, 0.02, 0.02], [0.02, 0.02, 0.05]]))
+    assert np.all(dz == 0.01)
+    assert xy.min(0) == pytest.approx([0, 0]) and xy.max(0) == pytest.approx([0.02, 0.02])
+    assert len(xy) >= 36  # every 4 mm over 2 cm x 2 cm, and the corners
+
+
+def test_fingers_open_along_the_finger_axis():
+    hand = _hand(opening=0.04)
+    offsets, dz = hand.footprint(0.0, 0.06)
+    fingers = offsets[len(hand.rigid_xy):]
+    assert np.abs(fingers[:, 0]).min() == pytest.approx(0.03)   # inner faces at +-opening / 2
+    assert np.abs(fingers[:, 0]).max() == pytest.approx(0.04)
+    turned, _ = hand.footprint(np.pi / 2, 0.06)
+    assert np.abs(turned[len(hand.rigid_xy):, 1]).min() == pytest.approx(0.03)
+
+
+def test_a_grasp_beside_a_wall_clears_it_only_with_the_fingers_along_it():
+    hand, field = _hand(), _field()
+    xy = (BIN_HALF - 0.025, 0.0)  # 2.5 cm from the +x wall
+    across = lowest_tcp_height(hand, field, xy, 0.0, 0.04, fixture_clearance_m=0.005)
+    along = lowest_tcp_height(hand, field, xy, np.pi / 2, 0.04, fixture_clearance_m=0.005)
+    # across: the outer finger (bottom 1 cm below the TCP) is over the wall
+    assert across == pytest.approx(WALL_TOP + 0.005 + 0.01)
+    # along: the fingers stay inside; the palm is over the wall but 5.8 cm up; the floor decides
+    assert along == pytest.approx(0.005 + 0.01)
+    # in the middle of the bin only the floor matters
+    assert lowest_tcp_height(hand, field, (0.0, 0.0), 0.0, 0.04) == pytest.approx(0.015)
+
+
+def test_a_grasp_under_an_overhang_is_raised_by_what_the_palm_meets():
+    heights = np.full((68, 68), np.nan)
+    heights[30:38, 30:38] = 0.03                  # the object grasped, its top at 3 cm
+    heights[52:56, 30:38] = 0.10                  # a tall neighbour 8 cm along +x, under the palm
+    hand, field = _hand(), _field(heights)
+    xy = (0.0, 0.0)
+    need = lowest_tcp_height(hand, field, xy, 0.0, 0.05, surface_clearance_m=0.0)
+    assert need == pytest.approx(0.10 - 0.058)    # the palm's underside on the neighbour's top
+    # turned a quarter, the palm lies along y, away from the neighbour: only the floor is left
+    assert lowest_tcp_height(hand, field, xy, np.pi / 2, 0.05) == pytest.approx(0.015)
+    # the fingers coming down on the object itself (opening too small for a 4 cm object)
+    assert lowest_tcp_height(hand, field, xy, np.pi / 2, 0.02) == pytest.approx(0.03 + 0.01)
+
+
+def test_choose_executable_takes_the_next_best_and_the_yaw_that_clears():
+    heights = np.full((68, 68), np.nan)
+    heights[52:56, 30:38] = 0.10
+    field = _field(heights)
+    hand = _hand(camera=True)
+    blocked = Grasp(np.array([0.0025, 0.0025, 0.03]), 0.0, 0.02, quality=0.9)   # the palm meets the neighbour
+    free = Grasp(np.array([-0.05, -0.05, 0.03]), 0.0, 0.02, quality=0.8)
+    choice = choose_executable([blocked, free], hand, field, grasp_depth_m=0.02, min_grip_depth_m=0.015,
+                               width_margin_m=0.02, max_opening_m=0.08)
+    assert choice.rank == 1 and choice.executable and choice.grasp is free and choice.raised_m == pytest.approx(0.005)
+    # beside the +y wall with the finger axis along it, the camera block (+y of the palm at yaw 0)
+    # would be over the wall: the other yaw (pi) puts it inside
+    wall = Grasp(np.array([0.0, BIN_HALF - 0.03, 0.03]), 0.0, 0.02, quality=0.9)
+    choice = choose_executable([wall], hand, _field(), 0.02, 0.015, 0.02, 0.08)
+    assert choice.executable and choice.yaw_rad == pytest.approx(np.pi) and choice.raised_m == pytest.approx(0.005)
+    # nothing executable: the best is returned, flagged; no candidates: None
+    deep = choose_executable([blocked], hand, field, 0.02, 0.015, 0.02, 0.08)
+    assert deep.rank == 0 and not deep.executable and deep.raised_m == pytest.approx(0.10 - 0.058 - 0.01)
+    assert choose_executable([], hand, field, 0.02, 0.005, 0.02, 0.08) is None
