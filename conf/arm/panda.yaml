@@ -25,4 +25,5 @@ contact_stop_force_n: 20.0    # the descent stops on pressing an object this har
 settle_timeout_s: 1.0
 avoid_walls: true             # raise grasps so that the 20 cm hand and its fingers clear walls, floor and surface
 wall_clearance_m: 0.005       # above the walls and the floor
+surface_parts: hand           # what must clear the observed surface: hand | fingers (the palm may push objects aside)
 seed: 0                       # start-jitter stream; the pick loop reseeds it per pile

@@ -24,6 +24,8 @@ import numpy as np
 from mvp_tasks.interfaces import Grasp
 
 
+#: Which parts of the hand must clear the observed surface (the fixtures: always the whole hand).
+SURFACE_PARTS = ("hand", "fingers")
 #: A grasp whose fingertips end within this of the lowest the floor allows still grips a flat object.
 FLOOR_TOLERANCE_M = 0.005
 
@@ -136,15 +138,21 @@ class HeightField:
 
 
 def lowest_tcp_height(hand: HandShape, field: HeightField, xy, angle_rad: float, opening_m: float,
-                      fixture_clearance_m: float = 0.005, surface_clearance_m: float = 0.0) -> float:
+                      fixture_clearance_m: float = 0.005, surface_clearance_m: float = 0.0,
+                      surface_parts: str = "hand") -> float:
     """The lowest TCP height at which the hand at ``xy`` (world), ``angle_rad`` and ``opening_m``
     clears the fixtures (walls and floor) by ``fixture_clearance_m`` and the observed surface by
-    ``surface_clearance_m``."""
+    ``surface_clearance_m``: the whole hand's (``surface_parts="hand"``) or only the fingers'
+    (``"fingers"``: the palm may push what it meets aside, as it does the fixtures never)."""
+    if surface_parts not in SURFACE_PARTS:
+        raise ValueError(f"surface_parts must be one of {SURFACE_PARTS}, got {surface_parts!r}")
     offsets, dz = hand.footprint(angle_rad, opening_m)
     points = offsets + np.asarray(xy, dtype=np.float64)[:2]
-    fixtures = field.fixtures_at(points) + fixture_clearance_m
+    clear = field.fixtures_at(points) + fixture_clearance_m
     surface = field.surface_at(points) + surface_clearance_m
-    return float(np.max(np.maximum(fixtures, surface) - dz))
+    if surface_parts == "fingers":
+        surface[: len(hand.rigid_xy)] = -np.inf
+    return float(np.max(np.maximum(clear, surface) - dz))
 
 
 @dataclass(frozen=True)
@@ -164,8 +172,8 @@ class ExecutableChoice:
 
 def choose_executable(candidates: list[Grasp], hand: HandShape, field: HeightField, grasp_depth_m: float,
                       min_grip_depth_m: float, width_margin_m: float, max_opening_m: float,
-                      min_tcp_height_m: float = 0.0, fixture_clearance_m: float = 0.005
-                      ) -> ExecutableChoice | None:
+                      min_tcp_height_m: float = 0.0, fixture_clearance_m: float = 0.005,
+                      surface_parts: str = "hand") -> ExecutableChoice | None:
     """The first candidate (best first) the hand can execute, else the best one flagged not executable.
 
     A candidate's ``center_xyz`` is the observed surface; the TCP is asked to go
@@ -175,8 +183,8 @@ def choose_executable(candidates: list[Grasp], hand: HandShape, field: HeightFie
     lowest the floor lets them (``min_tcp_height_m``): a flat object is gripped as low as it goes.
     Each candidate is tried at its two equivalent yaws (a parallel gripper is symmetric, the hand
     and its camera are not) and with the fingers opened to its width plus ``width_margin_m``, then
-    (when the fingers would come down on the object) to ``max_opening_m``. None when there is no
-    candidate.
+    (when the fingers would come down on the object) to ``max_opening_m``; ``surface_parts``: see
+    :func:`lowest_tcp_height`. None when there is no candidate.
     """
     fallback = None
     fingertip_dz = float(np.min(hand.finger_dz))
@@ -188,7 +196,7 @@ def choose_executable(candidates: list[Grasp], hand: HandShape, field: HeightFie
         for opening in dict.fromkeys((asked, max_opening_m)):
             for yaw in (grasp.angle_rad, grasp.angle_rad + np.pi):
                 need = max(min_tcp_height_m, lowest_tcp_height(hand, field, grasp.center_xyz, yaw, opening,
-                                                               fixture_clearance_m))
+                                                               fixture_clearance_m, 0.0, surface_parts))
                 raised = max(0.0, need - target)
                 if best is None or raised < best[2] - 1e-9:
                     best = (yaw, opening, raised)

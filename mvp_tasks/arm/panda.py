@@ -25,6 +25,7 @@ import numpy as np
 from mvp_tasks.arm.clearance import (
     ExecutableChoice,
     HandShape,
+    SURFACE_PARTS,
     HeightField,
     choose_executable,
     footprint_samples,
@@ -87,7 +88,9 @@ class PandaArm:
     after its trajectory (else ``"timeout"``); ``avoid_walls``: raise a grasp until the hand
     and the fingers at their opening (the Panda hand is ~20 cm long along the finger axis) clear
     the bin walls and the floor by ``wall_clearance_m`` and the observed surface it is given
-    (``arm.clearance``); ``seed``: the start jitter's stream.
+    (``arm.clearance``), the observed surface by the fingers only (``surface_parts="fingers"``:
+    the palm pushes aside the objects it meets, and stops on contact) or by the whole hand
+    (``"hand"``); ``seed``: the start jitter's stream.
     """
 
     def __init__(self, env=None, speed_mps: float = 0.1, control_period_s: float = 0.1,
@@ -99,7 +102,8 @@ class PandaArm:
                  acceleration_scale: float = 0.5,
                  gripper_speed_mps: float = 0.1, collision_force_n: float = 50.0,
                  contact_stop_force_n: float = 20.0, settle_timeout_s: float = 1.0,
-                 avoid_walls: bool = True, wall_clearance_m: float = 0.005, seed: int = 0):
+                 avoid_walls: bool = True, wall_clearance_m: float = 0.005, surface_parts: str = "hand",
+                 seed: int = 0):
         positive = dict(speed_mps=speed_mps, control_period_s=control_period_s, z_max_m=z_max_m,
                         z_min_m=z_min_m, pregrasp_height_m=pregrasp_height_m, max_opening_m=max_opening_m,
                         min_tcp_height_m=min_tcp_height_m, lift_height_m=lift_height_m,
@@ -142,6 +146,9 @@ class PandaArm:
         self.settle_timeout_s = float(settle_timeout_s)
         self.avoid_walls = bool(avoid_walls)
         self.wall_clearance_m = float(wall_clearance_m)
+        if surface_parts not in SURFACE_PARTS:
+            raise ValueError(f"arm.surface_parts must be one of {SURFACE_PARTS}, got {surface_parts!r}")
+        self.surface_parts = surface_parts
         self.reseed(seed)
         #: Set to a list to record (sim_time_s, camera_xyz, tcp_xyz) after every physics step.
         self.trace: list | None = None
@@ -261,7 +268,7 @@ class PandaArm:
         (default: the bin's walls and floor) and ``min_tcp_height_m``."""
         field = self.walls() if surface is None else surface
         return max(self.min_tcp_height_m, lowest_tcp_height(self.hand_shape, field, xy, angle_rad, opening_m,
-                                                            self.wall_clearance_m))
+                                                            self.wall_clearance_m, 0.0, self.surface_parts))
 
     # ------------------------------------------------------------------ state
 
@@ -502,7 +509,7 @@ class PandaArm:
         z = np.array([0.0, 0.0, -1.0])
         return np.stack([np.cross(y, z), y, z], axis=1)
 
-    def _plan_grasp(self, grasp: Grasp, surface: HeightField | None):
+    def _plan_grasp(self, grasp: Grasp, surface: HeightField | None, yaw_rad: float | None = None):
         """Joint paths to the pre-grasp and down to the grasp, or None when neither yaw is reachable.
 
         Of the two equivalent yaws (a, a + pi: a parallel gripper is symmetric) it keeps the
@@ -513,7 +520,8 @@ class PandaArm:
         best = None
         opening = self.opening_for(grasp)
         field = surface if surface is not None else self.walls()
-        for angle in (grasp.angle_rad, grasp.angle_rad + np.pi):
+        yaws = (grasp.angle_rad, grasp.angle_rad + np.pi) if yaw_rad is None else (float(yaw_rad),)
+        for angle in yaws:
             T_grasp = np.eye(4)
             T_grasp[:3, :3] = self.tcp_rotation(angle)
             T_grasp[:3, 3] = grasp.center_xyz
@@ -550,20 +558,22 @@ class PandaArm:
                                      True) if candidates else None)
         return choose_executable(candidates, self.hand_shape, surface, grasp_depth_m, min_grip_depth_m,
                                  self.grasp_width_margin_m, self.max_opening_m, self.min_tcp_height_m,
-                                 self.wall_clearance_m)
+                                 self.wall_clearance_m, self.surface_parts)
 
     def opening_for(self, grasp: Grasp) -> float:
         """The finger opening for ``grasp``: its width plus ``grasp_width_margin_m``, at most ``max_opening_m``."""
         return min(grasp.width_m + self.grasp_width_margin_m, self.max_opening_m)
 
-    def execute_grasp(self, grasp: Grasp, surface: HeightField | None = None) -> GraspOutcome:
+    def execute_grasp(self, grasp: Grasp, surface: HeightField | None = None, yaw_rad: float | None = None
+                      ) -> GraspOutcome:
         """Pre-grasp, open, timed descent, close, lift, transport and release; never raises for a failure.
 
         ``grasp.center_xyz`` is where the TCP (fingertip centre, link ``panda_hand_tcp``)
         goes, raised to ``min_tcp_height_m`` at least and, with ``avoid_walls``, until the
         hand and the fingers at their opening clear ``surface`` (walls, floor and the observed
         surface; default: the walls and floor only); ``grasp.angle_rad`` is the finger-closing
-        axis about world z.
+        axis about world z; ``yaw_rad`` (``angle_rad`` or ``angle_rad + pi``) forces one of the two
+        equivalent hand yaws instead of the one that needs the least raise.
         See ``GraspOutcome`` for the reasons and the times.
         """
         self._bind()
@@ -571,7 +581,10 @@ class PandaArm:
         self._peak_fixture_force_n, self._collided, self._raised_m = 0.0, ("", ""), 0.0
         self.timed_paths = {}
         in_drop_bin = env.count_objects_in_drop_bin()
-        plan = self._plan_grasp(grasp, surface)
+        if yaw_rad is not None and abs(np.sin(yaw_rad - grasp.angle_rad)) > 1e-6:
+            raise ValueError(f"execute_grasp: yaw_rad must be the grasp's angle {grasp.angle_rad} or that + pi, "
+                             f"got {yaw_rad}")
+        plan = self._plan_grasp(grasp, surface, yaw_rad)
         if plan is None:
             return self._outcome("unreachable", detail="no IK path to the pre-grasp or the grasp", phase="plan")
         to_pre, down, T_grasp, self._raised_m = plan

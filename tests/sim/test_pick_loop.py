@@ -40,7 +40,9 @@ def test_a_three_object_pile_runs_to_the_end(tmp_path, controller):
     assert all(RECORD_FIELDS <= set(r) for r in records)
     assert SUMMARY_FIELDS <= set(summary)
     saved = json.loads((tmp_path / "summary.json").read_text())
-    assert saved["attempts"] == len(records) and saved["config"]["controller"]["_target_"].endswith("Policy")
+    executed = [r for r in records if r["reason"] != "no_grasp"]
+    assert saved["attempts"] == len(executed) and saved["no_grasp"] == len(records) - len(executed)
+    assert saved["config"]["controller"]["_target_"].endswith("Policy")
     assert [r["attempt"] for r in records] == list(range(len(records)))
     assert records[0]["objects_in_bin"] == 3
     assert sum(r["success"] for r in records) == piles[0]["picked"]
