@@ -23,7 +23,6 @@ import numpy as np
 
 from mvp_tasks.interfaces import Grasp
 
-
 #: Which parts of the hand must clear the observed surface (the fixtures: always the whole hand).
 SURFACE_PARTS = ("hand", "fingers")
 #: A grasp whose fingertips end within this of the lowest the floor allows still grips a flat object.

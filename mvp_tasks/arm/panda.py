@@ -23,9 +23,9 @@ from __future__ import annotations
 import numpy as np
 
 from mvp_tasks.arm.clearance import (
+    SURFACE_PARTS,
     ExecutableChoice,
     HandShape,
-    SURFACE_PARTS,
     HeightField,
     choose_executable,
     footprint_samples,

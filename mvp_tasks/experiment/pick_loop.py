@@ -43,10 +43,10 @@ class ExperimentSettings:
     ``grasp_candidates``: how many of the map's best cells are checked, best first, for one the
     hand can execute (its fingers and body clear the walls and the observed surface while the
     fingertips still reach ``min_grip_depth_m`` below the grasp's surface, or as low as the floor
-    lets them); 1 executes the map's
-    best grasp as it is. When none of them is executable the pile ends ("no_grasp"), unless
-    ``attempt_unexecutable``, which executes the best one all the same. ``judge_grasps``: compare every executed grasp with the ground-truth
-    grasps of the settled pile (``grasp_valid`` in the record; about 1 s per attempt).
+    lets them); 1 executes the map's best grasp as it is. When none of them is executable the
+    pile ends ("no_grasp"), unless ``attempt_unexecutable``, which executes the best one all the
+    same. ``judge_grasps``: compare every executed grasp with the ground-truth grasps of the
+    settled pile (``grasp_valid`` in the record; about 1 s per attempt).
     """
 
     piles: int = 1
@@ -141,7 +141,8 @@ def run_attempt(world: PickWorld, settings: ExperimentSettings, video=None) -> d
         record.update(success=False, reason="no_grasp", sim_time_s=float(arm.sim_time_s), transport_time_s=0.0,
                       quality=None if choice is None else choice.grasp.quality,
                       entropy=None if choice is None else choice.grasp.entropy, grasp=None,
-                      detail="no grasp the hand can execute" if unexecutable else "no grasp of min_quality")
+                      detail=("no cell the map may pick" if choice is None else
+                              "no grasp the hand can execute" if unexecutable else "no grasp of min_quality"))
     else:
         grasp = choice.grasp
         record.update(_ground_truth_fields(world, settings, grasp, choice.opening_m))

@@ -3,7 +3,13 @@
 import numpy as np
 import pytest
 
-from mvp_tasks.arm.clearance import HandShape, HeightField, choose_executable, footprint_samples, lowest_tcp_height
+from mvp_tasks.arm.clearance import (
+    HandShape,
+    HeightField,
+    choose_executable,
+    footprint_samples,
+    lowest_tcp_height,
+)
 from mvp_tasks.interfaces import Grasp
 
 WALL_TOP = 0.05
