@@ -1,6 +1,7 @@
 """Table II and figures from a multirun folder: ``python scripts/report.py multirun/2026-12-14/18-00-00``.
 
-Writes table2.md, table2.csv, fig5_camera_paths.png, fig6_time_vs_objects.png and
+The shards of a row (runs that differ only in ``experiment.pile_start`` / ``experiment.piles``)
+are merged into one row. Writes table2.md, table2.csv, fig5_camera_paths.png, fig6_time_vs_objects.png and
 success_rates.png into the folder (or --out).
 """
 
@@ -22,7 +23,10 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     if not args.multirun_dir.is_dir():
         parser.error(f"multirun_dir {str(args.multirun_dir)!r} is not a folder")
-    runs = find_runs(args.multirun_dir)
+    try:
+        runs = find_runs(args.multirun_dir)
+    except ValueError as error:
+        parser.error(str(error))
     if not runs:
         parser.error(f"no results.jsonl with attempts under {str(args.multirun_dir)!r}")
     out = args.out or args.multirun_dir

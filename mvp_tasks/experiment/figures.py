@@ -98,12 +98,11 @@ def plot_time_vs_objects(runs, out_path: Path) -> Path:
 def plot_success_rates(runs, out_path: Path) -> Path:
     """Success rate of every configuration with its Wilson 95 % interval."""
     fig, ax = plt.subplots(figsize=(7, 0.45 * len(runs) + 1.2))
-    for i, run in enumerate(runs):
-        k = sum(bool(r["success"]) for r in run.records)
-        n = len(run.records)
+    counts = [(run.summary["successes"], run.summary["attempts"]) for run in runs]
+    for i, (k, n) in enumerate(counts):
         lo, hi = wilson_interval(k, n)
         ax.errorbar(100 * k / n, i, xerr=[[100 * (k / n - lo)], [100 * (hi - k / n)]], fmt="o", capsize=3)
-    ax.set_yticks(range(len(runs)), [f"{r.label} (n={len(r.records)})" for r in runs], fontsize=8)
+    ax.set_yticks(range(len(runs)), [f"{r.label} (n={n})" for r, (_, n) in zip(runs, counts)], fontsize=8)
     ax.set_xlabel("success rate (%) with Wilson 95 % interval")
     ax.set_xlim(0, 100)
     ax.grid(axis="x", alpha=0.3)

@@ -37,7 +37,10 @@ _REPLAY_FIELDS = ("success", "reason", "viewpoints")
 
 @dataclass
 class ExperimentSettings:
-    """The ``experiment`` config group. ``max_attempts`` None means 2 x the pile's objects;
+    """The ``experiment`` config group. It runs piles ``pile_start`` ... ``pile_start + piles - 1``
+    (a shard of a longer run: pile seeds depend on ``seed`` and the pile's index only, so shards
+    of one row run anywhere and merge in ``scripts/report.py``). ``max_attempts`` None means
+    2 x the pile's objects;
     ``grasp_depth_m``: the fingertip centre (TCP) goes this far below the surface the map
     observed at the grasp (the arm still stops on contact and above the floor);
     ``grasp_candidates``: how many of the map's best cells are checked, best first, for one the
@@ -50,6 +53,7 @@ class ExperimentSettings:
     """
 
     piles: int = 1
+    pile_start: int = 0
     seed: int = 0
     max_attempts: int | None = None
     max_consecutive_failures: int = 5
@@ -64,8 +68,15 @@ class ExperimentSettings:
     torch_threads: int = 1
 
     def __post_init__(self) -> None:
+        for name in ("piles", "pile_start", "seed", "max_consecutive_failures", "max_reach_steps",
+                     "grasp_candidates", "torch_threads"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise ValueError(f"experiment.{name} must be an integer, got {value!r}")
         if self.piles < 1:
             raise ValueError(f"experiment.piles must be >= 1, got {self.piles}")
+        if self.pile_start < 0:
+            raise ValueError(f"experiment.pile_start must be >= 0, got {self.pile_start}")
         if self.max_attempts is not None and self.max_attempts < 1:
             raise ValueError(f"experiment.max_attempts must be >= 1 or null (2 x objects), got {self.max_attempts}")
         if self.max_consecutive_failures < 1:
@@ -82,6 +93,11 @@ class ExperimentSettings:
             raise ValueError(f"experiment.min_grip_depth_m must be in [0, 0.1] m, got {self.min_grip_depth_m}")
         if self.torch_threads < 1:
             raise ValueError(f"experiment.torch_threads must be >= 1, got {self.torch_threads}")
+
+    @property
+    def pile_indices(self) -> range:
+        """The indices of the piles this run covers."""
+        return range(self.pile_start, self.pile_start + self.piles)
 
     def pile_seed(self, pile: int) -> int:
         """The seed of pile ``pile``: every configuration of a sweep sees the same piles."""
@@ -262,7 +278,7 @@ def run_experiment(world: PickWorld, settings: ExperimentSettings, output_dir: P
     finished = {p["pile"]: p for p in read_results(piles_path)}
     summary_path = output_dir / "summary.json"
     with ResultsFile(output_dir / "results.jsonl") as results, ResultsFile(piles_path) as piles:
-        for pile in range(settings.piles):
+        for pile in settings.pile_indices:
             if pile in finished:
                 continue
             recorded = [r for r in results.records if r["pile"] == pile]

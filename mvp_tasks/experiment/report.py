@@ -42,9 +42,58 @@ def run_label(controller: dict) -> tuple[str, tuple]:
     return pretty.get(name, name), (_ORDER.get(name, 9), 0)
 
 
+#: Config entries in which the shards of one row may differ: which piles they ran, and where.
+SHARD_FIELDS = ("experiment.piles", "experiment.pile_start", "output_dir")
+
+
+def _flatten(config: dict, prefix: str = "") -> dict:
+    flat = {}
+    for key, value in config.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            flat.update(_flatten(value, f"{name}."))
+        else:
+            flat[name] = value
+    return flat
+
+
+def merge_shards(runs: list[Run], configs: list[dict]) -> list[Run]:
+    """One run per row: the runs that share a row label are shards of it, merged pile by pile.
+
+    Shards must agree on every config entry but ``SHARD_FIELDS`` and must not hold the same pile
+    twice; otherwise this raises ``ValueError`` naming the runs and what differs.
+    """
+    groups: dict[str, list[int]] = {}
+    for i, run in enumerate(runs):
+        groups.setdefault(run.label, []).append(i)
+    merged = []
+    for label, members in groups.items():
+        if len(members) == 1:
+            merged.append(runs[members[0]])
+            continue
+        flats = [{k: v for k, v in _flatten(configs[i]).items() if k not in SHARD_FIELDS} for i in members]
+        differ = sorted(k for k in set().union(*flats) if len({repr(f.get(k)) for f in flats}) > 1)
+        paths = [str(runs[i].path) for i in members]
+        if differ:
+            raise ValueError(f"runs {paths} are the same row {label!r} but differ in {differ}: report them apart "
+                             f"(each a shard must agree on everything but {list(SHARD_FIELDS)})")
+        seen: dict[int, str] = {}
+        for i in members:
+            for pile in {r["pile"] for r in runs[i].records} | {p["pile"] for p in runs[i].piles}:
+                if pile in seen:
+                    raise ValueError(f"row {label!r}: pile {pile} is in both {seen[pile]} and {runs[i].path}")
+                seen[pile] = str(runs[i].path)
+        first = runs[members[0]]
+        records = sorted((r for i in members for r in runs[i].records), key=lambda r: (r["pile"], r["attempt"]))
+        piles = sorted((p for i in members for p in runs[i].piles), key=lambda p: p["pile"])
+        merged.append(Run(first.path.parent, label, first.sort_key, first.controller, records, piles))
+    return sorted(merged, key=lambda r: r.sort_key)
+
+
 def find_runs(root: Path) -> list[Run]:
-    """Every folder under ``root`` holding a results.jsonl with at least one attempt, sorted as in Table II."""
-    runs = []
+    """Every row under ``root``: the folders holding a results.jsonl with at least one attempt, the
+    shards of a row merged (``merge_shards``), sorted as in Table II."""
+    runs, configs = [], []
     for results in sorted(Path(root).rglob("results.jsonl")):
         records = read_results(results)
         if not records:
@@ -57,7 +106,8 @@ def find_runs(root: Path) -> list[Run]:
         if detector == "OracleGraspPredictor":
             label, key = f"{label}, oracle perception", (-1, *key)
         runs.append(Run(results.parent, label, key, controller, records, read_results(results.parent / "piles.jsonl")))
-    return sorted(runs, key=lambda r: r.sort_key)
+        configs.append(config)
+    return merge_shards(runs, configs)
 
 
 COLUMNS = ("configuration", "success_rate_pct", "success_ci95_pct", "mean_time_s", "mpph", "mpph_ci95",

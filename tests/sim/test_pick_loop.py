@@ -118,3 +118,21 @@ def test_record_video_writes_the_attempts(tmp_path):
     ok, image = capture.read()
     capture.release()
     assert ok and frames >= 2 and image.shape[1] > image.shape[0]  # overview beside the depth frame
+
+
+def test_two_shards_of_a_row_merge_to_the_unsharded_run(tmp_path):
+    from mvp_tasks.experiment.report import find_runs
+
+    tiny = ["task.num_objects=2", "experiment.max_attempts=2", "controller=single_view"]
+    _run(tmp_path / "whole", [*tiny, "experiment.piles=2"])
+    for start in (0, 1):
+        _run(tmp_path / "shards" / str(start), [*tiny, "experiment.piles=1", f"experiment.pile_start={start}"])
+    (whole,), (merged,) = find_runs(tmp_path / "whole"), find_runs(tmp_path / "shards")
+
+    def comparable(records):
+        return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in records]
+
+    assert [r["pile"] for r in merged.records] == [r["pile"] for r in whole.records]
+    assert {r["pile"] for r in merged.records} == {0, 1}
+    assert comparable(merged.records) == comparable(whole.records)
+    assert merged.piles == whole.piles and merged.summary == whole.summary

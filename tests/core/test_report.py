@@ -1,0 +1,59 @@
+"""Merging the shards of a Table II row, and refusing runs that are not shards of one row."""
+
+from pathlib import Path
+
+import pytest
+
+from mvp_tasks.experiment.report import Run, merge_shards
+
+
+def _run(path, piles, label="Single viewpoint"):
+    records = [{"pile": p, "attempt": a, "success": a == 0, "sim_time_s": 3.0, "viewpoints": 1,
+                "reason": "success" if a == 0 else "missed"} for p in piles for a in (0, 1)]
+    return Run(Path(path), label, (0, 0), {"_target_": "SingleViewPolicy"}, records,
+               [{"pile": p, "objects": 2, "picked": 1} for p in piles])
+
+
+def _config(start, piles, **extra):
+    return {"experiment": {"seed": 0, "pile_start": start, "piles": piles, **extra}, "output_dir": f"/o/{start}",
+            "controller": {"_target_": "SingleViewPolicy"}}
+
+
+def test_shards_merge_pile_by_pile():
+    runs = [_run("/o/2", [2, 3]), _run("/o/0", [0, 1])]
+    (merged,) = merge_shards(runs, [_config(2, 2), _config(0, 2)])
+    assert [r["pile"] for r in merged.records] == [0, 0, 1, 1, 2, 2, 3, 3]
+    assert [p["pile"] for p in merged.piles] == [0, 1, 2, 3]
+    assert merged.summary["attempts"] == 8 and merged.summary["piles"] == 4
+
+
+def test_shards_that_disagree_beyond_the_pile_range_are_refused():
+    runs = [_run("/o/0", [0]), _run("/o/1", [1])]
+    with pytest.raises(ValueError, match=r"differ in \['experiment.seed'\]"):
+        merge_shards(runs, [_config(0, 1), {**_config(1, 1), "experiment": {"seed": 1, "pile_start": 1, "piles": 1}}])
+
+
+def test_a_pile_in_two_shards_is_refused():
+    runs = [_run("/o/0", [0, 1]), _run("/o/1", [1, 2])]
+    with pytest.raises(ValueError, match="pile 1 is in both"):
+        merge_shards(runs, [_config(0, 2), _config(1, 2)])
+
+
+def test_rows_with_their_own_labels_are_left_alone():
+    runs = [_run("/o/a", [0]), _run("/o/b", [0], label="No exploration")]
+    merged = merge_shards(runs, [_config(0, 1), _config(0, 1, max_attempts=3)])
+    assert [r.label for r in merged] == ["Single viewpoint", "No exploration"]
+
+
+def test_stress_summary():
+    from mvp_tasks.experiment.stress import one_line, summarize_stress
+
+    base = {"objects": 20, "respawned": 0, "nan": False, "exploded": False, "max_speed_mps": 0.01,
+            "max_penetration_m": 0.001}
+    records = [{**base, "settle_s": s, "escaped": e} for s, e in ((1.0, 0), (2.0, 1), (3.0, 0))]
+    records[2].update(nan=True, max_speed_mps=float("nan"), max_penetration_m=0.004)
+    s = summarize_stress(records, wall_s=12.0)
+    assert (s["piles"], s["objects"], s["escaped_objects"], s["piles_with_escapes"], s["nan_piles"]) == (3, 60, 1, 1, 1)
+    assert s["settle_s_median"] == 2.0 and s["settle_s_p99"] == pytest.approx(2.98)
+    assert s["max_penetration_m"] == 0.004 and s["max_speed_mps"] == 0.01
+    assert one_line(s).startswith("3 piles, 60 objects: 1 escaped (1 piles")
