@@ -1,7 +1,8 @@
 """Table II and figures from a multirun folder: ``python scripts/report.py multirun/2026-12-14/18-00-00``.
 
 The shards of a row (runs that differ only in ``experiment.pile_start`` / ``experiment.piles``)
-are merged into one row. Writes table2.md, table2.csv, fig5_camera_paths.png, fig6_time_vs_objects.png and
+are merged into one row. Writes table2.md, table2.csv, comparisons.md / .csv (MVP against the
+baselines, paired over piles), time_vs_objects.csv, per_pile.csv, fig5_camera_paths.png, fig6_time_vs_objects.png and
 success_rates.png into the folder (or --out).
 """
 
@@ -13,7 +14,7 @@ from mvp_tasks.experiment.figures import (
     plot_success_rates,
     plot_time_vs_objects,
 )
-from mvp_tasks.experiment.report import find_runs, write_table
+from mvp_tasks.experiment.report import find_runs, write_comparisons, write_table
 
 
 def main(argv=None) -> int:
@@ -32,10 +33,12 @@ def main(argv=None) -> int:
     out = args.out or args.multirun_dir
     out.mkdir(parents=True, exist_ok=True)
     md, csv_path = write_table(runs, out)
+    comparisons = write_comparisons(runs, out)
     figures = [plot_paths_comparison(runs, out / "fig5_camera_paths.png"),
                plot_time_vs_objects(runs, out / "fig6_time_vs_objects.png"),
                plot_success_rates(runs, out / "success_rates.png")]
     print(md.read_text())
+    print(comparisons.read_text())
     for path in (csv_path, *figures):
         print(f"wrote {path}")
     return 0

@@ -9,6 +9,12 @@ from pathlib import Path
 
 from mvp_tasks.experiment.metrics import ATTEMPT_REASONS, NEAR_WALL_M, diagnose, summarize
 from mvp_tasks.experiment.results import read_results
+from mvp_tasks.experiment.statistics import (
+    paired_difference,
+    per_pile_rates,
+    success_rate,
+    time_slope,
+)
 
 _ORDER = {"SingleViewPolicy": 0, "NoExplorationPolicy": 1, "FixedSpiralPolicy": 2, "MVPPolicy": 3}
 
@@ -110,8 +116,8 @@ def find_runs(root: Path) -> list[Run]:
     return merge_shards(runs, configs)
 
 
-COLUMNS = ("configuration", "success_rate_pct", "success_ci95_pct", "mean_time_s", "mpph", "mpph_ci95",
-           "mean_viewpoints", "attempts", "piles", "objects_cleared_pct", "no_grasp")
+COLUMNS = ("configuration", "success_rate_pct", "pile_ci95_pct", "success_ci95_pct", "mean_time_s", "mpph",
+           "mpph_ci95", "mean_viewpoints", "attempts", "piles", "objects_cleared_pct", "no_grasp")
 DIAGNOSTIC_COLUMNS = (*(f"{reason}_pct" for reason in ATTEMPT_REASONS), "collision_near_wall_pct",
                       "collision_far_from_wall_pct", "near_wall_pct", "aimed_at_floor_pct", "judged",
                       "grasp_valid_pct", "valid_but_failed_pct")
@@ -152,9 +158,11 @@ def table_rows(runs: list[Run]) -> list[dict]:
         s = run.summary
         lo, hi = s["success_rate_ci95"]
         mlo, mhi = s["mpph_ci95"]
+        pile = success_rate(run.records)
         rows.append({
             "configuration": run.label,
             "success_rate_pct": 100 * s["success_rate"],
+            "pile_ci95_pct": f"{100 * pile.low:.0f}-{100 * pile.high:.0f}" if pile.piles else "-",
             "success_ci95_pct": f"{100 * lo:.0f}-{100 * hi:.0f}",
             "mean_time_s": s["mean_time_s"],
             "mpph": s["mpph"],
@@ -179,18 +187,19 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
         writer.writeheader()
         writer.writerows({**r, **d} for r, d in zip(rows, diagnostics))
     lines = [
-        "| Configuration | Success rate (%) | 95 % CI | Mean time per pick (s) | MPPH | MPPH 95 % CI | Mean viewpoints "
-        "| Attempts | Piles | Objects cleared (%) | Piles ended, no grasp |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| Configuration | Success rate (%) | 95 % CI, piles | 95 % CI, attempts | Mean time per pick (s) | MPPH "
+        "| MPPH 95 % CI | Mean viewpoints | Attempts | Piles | Objects cleared (%) | Piles ended, no grasp |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
-        lines.append(f"| {r['configuration']} | {r['success_rate_pct']:.1f} | {r['success_ci95_pct']} | "
+        lines.append(f"| {r['configuration']} | {r['success_rate_pct']:.1f} | {r['pile_ci95_pct']} | {r['success_ci95_pct']} | "
                      f"{r['mean_time_s']:.2f} | {r['mpph']:.0f} | {r['mpph_ci95']} | {r['mean_viewpoints']:.1f} | "
                      f"{r['attempts']} | {r['piles']} | {_fmt(r['objects_cleared_pct'])} | {r['no_grasp']} |")
     lines.append("")
-    lines.append("Success-rate intervals are Wilson 95 % intervals over attempts; the MPPH interval follows "
-                 "from them at the observed mean time. Times are simulated seconds from the start of the "
-                 "reach until the gripper closed (Morrison et al. 2019, Sec. VI). An attempt is an executed "
+    lines.append("Success-rate intervals: a bootstrap over piles (10,000 resamples, seeded; attempts on one pile "
+                 "are not independent) and the Wilson interval over attempts (too narrow for that reason); the "
+                 "MPPH interval follows from the Wilson one at the observed mean time. Times are simulated "
+                 "seconds from the start of the reach until the gripper closed (Morrison et al. 2019, Sec. VI). An attempt is an executed "
                  "grasp; a pile whose map holds no grasp the hand can execute ends without one (last column). "
                  "Objects cleared: picked, of the objects the piles started with.")
     lines += ["", "**Why attempts ended** (% of attempts; collision rates of executed grasps by the distance from "
@@ -207,3 +216,73 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
         lines.append(f"| {r['configuration']} | " + " | ".join(cells) + " |")
     md_path.write_text("\n".join(lines) + "\n")
     return md_path, csv_path
+
+
+#: The comparisons the paper makes (Morrison et al. 2019, Sec. VI): MVP against each baseline.
+COMPARED = ("MVP, gamma = 0", "MVP, gamma = 0.2")
+BASELINES = ("Single viewpoint", "No exploration", "Fixed data collection, 50 views")
+COMPARISON_COLUMNS = ("row", "against", "piles", "difference_pct", "ci95_low_pct", "ci95_high_pct")
+SLOPE_COLUMNS = ("configuration", "piles", "slope_s_per_object", "slope_ci95_low", "slope_ci95_high",
+                 "change_1_to_20_pct", "change_ci95_low_pct", "change_ci95_high_pct")
+
+
+def comparison_rows(runs: list[Run]) -> list[dict]:
+    """The paper's comparisons present among ``runs``: the paired success-rate difference on shared piles."""
+    by_label = {run.label: run for run in runs}
+    rows = []
+    for name in COMPARED:
+        for baseline in BASELINES:
+            if name in by_label and baseline in by_label:
+                d = paired_difference(by_label[name].records, by_label[baseline].records)
+                rows.append({"row": name, "against": baseline, "piles": d.piles, "difference_pct": 100 * d.value,
+                             "ci95_low_pct": 100 * d.low, "ci95_high_pct": 100 * d.high})
+    return rows
+
+
+def slope_rows(runs: list[Run]) -> list[dict]:
+    """Fig. 6 per row: time per pick against the objects in the bin, its slope and the 1 -> 20 change."""
+    rows = []
+    for run in runs:
+        slope, change = time_slope(run.records)
+        rows.append({"configuration": run.label, "piles": slope.piles, "slope_s_per_object": slope.value,
+                     "slope_ci95_low": slope.low, "slope_ci95_high": slope.high,
+                     "change_1_to_20_pct": 100 * change.value, "change_ci95_low_pct": 100 * change.low,
+                     "change_ci95_high_pct": 100 * change.high})
+    return rows
+
+
+def _write_csv(path: Path, columns, rows) -> None:
+    with path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=columns)
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def write_comparisons(runs: list[Run], out_dir: Path) -> Path:
+    """``comparisons.md`` / ``.csv`` (MVP against the baselines, paired over piles), ``time_vs_objects.csv``
+    (Fig. 6's slopes) and ``per_pile.csv`` (every row's success rate on every pile) in ``out_dir``."""
+    out_dir = Path(out_dir)
+    comparisons, slopes = comparison_rows(runs), slope_rows(runs)
+    _write_csv(out_dir / "comparisons.csv", COMPARISON_COLUMNS, comparisons)
+    _write_csv(out_dir / "time_vs_objects.csv", SLOPE_COLUMNS, slopes)
+    _write_csv(out_dir / "per_pile.csv", ("configuration", "pile", "success_rate_pct"),
+               [{"configuration": run.label, "pile": pile, "success_rate_pct": 100 * rate}
+                for run in runs for pile, rate in per_pile_rates(run.records).items()])
+    lines = ["**MVP against the baselines** (success rate of the row minus the baseline's, in points, on the "
+             "piles both ran; 95 % interval of a paired bootstrap over those piles, 10,000 resamples, seeded):", "",
+             "| Row | Against | Piles | Difference (points) | 95 % CI |", "|---|---|---:|---:|---:|"]
+    lines += [f"| {c['row']} | {c['against']} | {c['piles']} | {c['difference_pct']:+.1f} | "
+              f"{c['ci95_low_pct']:+.1f} to {c['ci95_high_pct']:+.1f} |" for c in comparisons]
+    if not comparisons:
+        lines.append("| (none of the paper's rows to compare are present) | | | | |")
+    lines += ["", "**Time per pick against objects in the bin** (Fig. 6; least-squares over the row's attempts, "
+              "95 % interval of a bootstrap over piles; the change is what the slope makes from 1 object to "
+              "20, the paper: +20 %):", "",
+              "| Configuration | Piles | Slope (s per object) | 95 % CI | 1 -> 20 objects | 95 % CI |",
+              "|---|---:|---:|---:|---:|---:|"]
+    lines += [f"| {r['configuration']} | {r['piles']} | {r['slope_s_per_object']:+.3f} | "
+              f"{r['slope_ci95_low']:+.3f} to {r['slope_ci95_high']:+.3f} | {r['change_1_to_20_pct']:+.0f} % | "
+              f"{r['change_ci95_low_pct']:+.0f} to {r['change_ci95_high_pct']:+.0f} % |" for r in slopes]
+    path = out_dir / "comparisons.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path

@@ -8,8 +8,8 @@ from mvp_tasks.experiment.report import Run, merge_shards
 
 
 def _run(path, piles, label="Single viewpoint"):
-    records = [{"pile": p, "attempt": a, "success": a == 0, "sim_time_s": 3.0, "viewpoints": 1,
-                "reason": "success" if a == 0 else "missed"} for p in piles for a in (0, 1)]
+    records = [{"pile": p, "attempt": a, "success": a == 0, "sim_time_s": 3.0 + a, "viewpoints": 1,
+                "objects_in_bin": 2 - a, "reason": "success" if a == 0 else "missed"} for p in piles for a in (0, 1)]
     return Run(Path(path), label, (0, 0), {"_target_": "SingleViewPolicy"}, records,
                [{"pile": p, "objects": 2, "picked": 1} for p in piles])
 
@@ -57,3 +57,19 @@ def test_stress_summary():
     assert s["settle_s_median"] == 2.0 and s["settle_s_p99"] == pytest.approx(2.98)
     assert s["max_penetration_m"] == 0.004 and s["max_speed_mps"] == 0.01
     assert one_line(s).startswith("3 piles, 60 objects: 1 escaped (1 piles")
+
+
+def test_comparisons_pair_mvp_with_the_baselines(tmp_path):
+    from mvp_tasks.experiment.report import write_comparisons
+
+    single = _run("/o/sv", [0, 1, 2])
+    mvp = _run("/o/mvp", [0, 1, 2], label="MVP, gamma = 0")
+    for r in mvp.records:
+        r.update(success=True, reason="success")
+    path = write_comparisons([single, mvp], tmp_path)
+    text = path.read_text()
+    assert "| MVP, gamma = 0 | Single viewpoint | 3 | +50.0 | +50.0 to +50.0 |" in text
+    assert (tmp_path / "comparisons.csv").read_text().count("\n") == 2
+    per_pile = (tmp_path / "per_pile.csv").read_text().splitlines()
+    assert per_pile[0] == "configuration,pile,success_rate_pct" and len(per_pile) == 7
+    assert (tmp_path / "time_vs_objects.csv").exists()

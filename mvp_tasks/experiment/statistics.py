@@ -1,0 +1,118 @@
+"""Statistics with the pile as the unit: attempts on one pile are not independent.
+
+Every figure here resamples whole piles (a seeded bootstrap): the success rate of a row, the
+paired difference between two rows on the same piles, and the slope of time per pick against
+the objects in the bin (the paper's Fig. 6). Records are attempt records as in
+``results.jsonl``; "no_grasp" records are not attempts (``metrics.summarize``). numpy only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Bootstrap resamples of the piles, and the stream they are drawn from.
+BOOTSTRAP_SAMPLES = 10_000
+BOOTSTRAP_SEED = 0
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """A point estimate with its bootstrap interval (``level``, percentile method) over ``piles``."""
+
+    value: float
+    low: float
+    high: float
+    piles: int
+    level: float = 0.95
+
+    def as_pct(self) -> str:
+        """e.g. "93.3 (86.0-97.1)"."""
+        if self.value != self.value:
+            return "-"
+        return f"{100 * self.value:.1f} ({100 * self.low:.1f}-{100 * self.high:.1f})"
+
+
+def pile_counts(records: list[dict]) -> dict[int, tuple[int, int]]:
+    """Per pile: (successes, attempts), attempts being executed grasps."""
+    counts: dict[int, list[int]] = {}
+    for r in records:
+        if r["reason"] == "no_grasp":
+            continue
+        c = counts.setdefault(int(r["pile"]), [0, 0])
+        c[0] += bool(r["success"])
+        c[1] += 1
+    return {pile: (k, n) for pile, (k, n) in counts.items()}
+
+
+def _draws(n_piles: int, samples: int, seed: int) -> np.ndarray:
+    return np.random.default_rng(seed).integers(0, n_piles, size=(samples, n_piles))
+
+
+def _interval(values: np.ndarray, level: float) -> tuple[float, float]:
+    tail = 100 * (1 - level) / 2
+    lo, hi = np.nanpercentile(values, [tail, 100 - tail])
+    return float(lo), float(hi)
+
+
+def success_rate(records: list[dict], samples: int = BOOTSTRAP_SAMPLES, seed: int = BOOTSTRAP_SEED,
+                 level: float = 0.95) -> Estimate:
+    """The pooled success rate (successes / attempts) with a bootstrap interval over piles."""
+    counts = pile_counts(records)
+    if not counts:
+        return Estimate(float("nan"), float("nan"), float("nan"), 0, level)
+    k, n = np.array(list(counts.values()), dtype=float).T
+    draws = _draws(len(k), samples, seed)
+    with np.errstate(invalid="ignore"):
+        rates = k[draws].sum(axis=1) / n[draws].sum(axis=1)
+    return Estimate(float(k.sum() / n.sum()), *_interval(rates, level), len(k), level)
+
+
+def per_pile_rates(records: list[dict]) -> dict[int, float]:
+    """Per pile: its success rate."""
+    return {pile: k / n for pile, (k, n) in sorted(pile_counts(records).items())}
+
+
+def paired_difference(records_a: list[dict], records_b: list[dict], samples: int = BOOTSTRAP_SAMPLES,
+                      seed: int = BOOTSTRAP_SEED, level: float = 0.95) -> Estimate:
+    """Success rate of A minus that of B on the piles both ran, pooled per row, with a paired
+    bootstrap interval: each resample draws the same piles for both rows."""
+    a, b = pile_counts(records_a), pile_counts(records_b)
+    common = sorted(set(a) & set(b))
+    if not common:
+        return Estimate(float("nan"), float("nan"), float("nan"), 0, level)
+    ka, na = np.array([a[p] for p in common], dtype=float).T
+    kb, nb = np.array([b[p] for p in common], dtype=float).T
+    draws = _draws(len(common), samples, seed)
+    with np.errstate(invalid="ignore"):
+        diff = ka[draws].sum(1) / na[draws].sum(1) - kb[draws].sum(1) / nb[draws].sum(1)
+    return Estimate(float(ka.sum() / na.sum() - kb.sum() / nb.sum()), *_interval(diff, level), len(common), level)
+
+
+def time_slope(records: list[dict], samples: int = 2_000, seed: int = BOOTSTRAP_SEED,
+               level: float = 0.95) -> tuple[Estimate, Estimate]:
+    """Fig. 6: least-squares slope of time per pick (s) against the objects in the bin, pooled over
+    the row's attempts, with a bootstrap interval over piles; and the relative change that slope
+    makes from 1 object to 20, (t(20) - t(1)) / t(1) (the paper: +20 %)."""
+    by_pile: dict[int, list[tuple[float, float]]] = {}
+    for r in records:
+        if r["reason"] != "no_grasp":
+            by_pile.setdefault(int(r["pile"]), []).append((float(r["objects_in_bin"]), float(r["sim_time_s"])))
+    piles = [np.array(v) for _, v in sorted(by_pile.items())]
+    nan = Estimate(float("nan"), float("nan"), float("nan"), len(piles), level)
+    if not piles:
+        return nan, nan
+
+    def fit(chosen) -> tuple[float, float]:
+        xy = np.concatenate(chosen)
+        if len(xy) < 2 or np.ptp(xy[:, 0]) == 0:
+            return float("nan"), float("nan")
+        slope, intercept = np.polyfit(xy[:, 0], xy[:, 1], 1)
+        t1 = slope + intercept
+        return float(slope), float((19 * slope) / t1) if t1 > 0 else float("nan")
+
+    slope, change = fit(piles)
+    boot = np.array([fit([piles[i] for i in draw]) for draw in _draws(len(piles), samples, seed)])
+    return (Estimate(slope, *_interval(boot[:, 0], level), len(piles), level),
+            Estimate(change, *_interval(boot[:, 1], level), len(piles), level))

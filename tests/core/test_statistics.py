@@ -1,0 +1,65 @@
+"""Statistics with the pile as the unit, on hand-made records."""
+
+import math
+
+import pytest
+
+from mvp_tasks.experiment.statistics import (
+    paired_difference,
+    per_pile_rates,
+    pile_counts,
+    success_rate,
+    time_slope,
+)
+
+
+def _records(per_pile: dict[int, tuple[int, int]], time=lambda objects: 3.0):
+    """``per_pile``: pile -> (successes, failures); objects in the bin count down from 20."""
+    records = []
+    for pile, (k, f) in per_pile.items():
+        outcomes = [True] * k + [False] * f
+        for attempt, ok in enumerate(outcomes):
+            objects = 20 - attempt
+            records.append({"pile": pile, "attempt": attempt, "success": ok, "reason": "success" if ok else "missed",
+                            "objects_in_bin": objects, "sim_time_s": time(objects), "viewpoints": 1})
+        records.append({"pile": pile, "attempt": len(outcomes), "success": False, "reason": "no_grasp",
+                        "objects_in_bin": 20 - len(outcomes), "sim_time_s": 99.0, "viewpoints": 1})
+    return records
+
+
+def test_pile_counts_leave_out_piles_that_ended_without_a_grasp():
+    records = _records({0: (3, 1), 1: (1, 1)})
+    assert pile_counts(records) == {0: (3, 4), 1: (1, 2)}
+    assert per_pile_rates(records) == {0: 0.75, 1: 0.5}
+
+
+def test_success_rate_pools_attempts_and_resamples_piles():
+    records = _records({0: (9, 1), 1: (5, 5), 2: (2, 8), 3: (7, 3)})
+    e = success_rate(records, samples=4000, seed=1)
+    assert e.value == pytest.approx(23 / 40) and e.piles == 4
+    assert e.low < e.value < e.high and e.low >= 0.2 and e.high <= 0.9
+    assert success_rate(records, samples=4000, seed=1) == e      # seeded
+    other = success_rate(records, samples=4000, seed=2)
+    assert abs(other.low - e.low) <= 0.05 and abs(other.high - e.high) <= 0.05  # another stream, about the same
+    same = success_rate(_records({0: (3, 1), 1: (3, 1), 2: (3, 1)}))
+    assert (same.value, same.low, same.high) == (0.75, 0.75, 0.75)  # identical piles: no spread
+    assert math.isnan(success_rate([]).value)
+
+
+def test_paired_difference_uses_the_shared_piles_only():
+    a = _records({0: (8, 2), 1: (6, 4), 2: (9, 1), 3: (5, 5)})
+    b = _records({0: (6, 4), 1: (4, 6), 2: (7, 3), 5: (0, 10)})     # pile 5 has no twin
+    d = paired_difference(a, b, samples=4000)
+    assert d.piles == 3 and d.value == pytest.approx(23 / 30 - 17 / 30)
+    assert d.low == pytest.approx(0.2) and d.high == pytest.approx(0.2)  # +2 of 10 on every pile
+    zero = paired_difference(a, a)
+    assert (zero.value, zero.low, zero.high) == (0.0, 0.0, 0.0)
+    assert paired_difference(a, _records({9: (1, 1)})).piles == 0
+
+
+def test_time_slope_recovers_a_line():
+    records = _records({0: (6, 2), 1: (4, 4), 2: (7, 0)}, time=lambda n: 2.0 + 0.1 * n)
+    slope, change = time_slope(records, samples=500)
+    assert slope.value == pytest.approx(0.1) and slope.low == pytest.approx(0.1) and slope.high == pytest.approx(0.1)
+    assert change.value == pytest.approx(19 * 0.1 / 2.1)
+    assert slope.piles == 3
