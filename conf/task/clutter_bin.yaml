@@ -4,4 +4,4 @@ env_id: ClutterBin-v1
 num_objects: 20
 num_adversarial: null      # null: half of num_objects
 wave_size: 4               # objects dropped together while the pile is built
-max_respawns: 2            # respawns of an object that left the bin before it is removed
+max_respawns: 5            # drops again of an object that left the bin before it is removed

@@ -50,8 +50,8 @@ class ClutterBinEnv(BaseEnv):
     object set: ``num_adversarial`` adversarial, the rest household); their drop poses
     (random orientation, xy over the bin, dropped in waves of ``wave_size``); the sensor's
     noise stream. Settling is simulated deterministically: objects that leave the bin are
-    respawned over the centre up to ``max_respawns`` times, then removed (parked off-stage)
-    and listed in ``pile_report``.
+    dropped again over the emptiest part of the pile up to ``max_respawns`` times, then removed
+    (parked off-stage) and listed in ``pile_report``.
 
     **Success (per pick):** the drop bin holds one more object, the simulation's analogue of
     the paper's scales: ``count_objects_in_drop_bin()``.
@@ -79,7 +79,7 @@ class ClutterBinEnv(BaseEnv):
     PARK_XYZ = (3.0, 3.0, -0.2)
 
     def __init__(self, *args, robot_uids="panda_d435", num_objects: int = 20, num_adversarial: int | None = None,
-                 object_set=None, sensor: IdealDepth | None = None, wave_size: int = 4, max_respawns: int = 2,
+                 object_set=None, sensor: IdealDepth | None = None, wave_size: int = 4, max_respawns: int = 5,
                  **kwargs):
         if not 0 <= num_objects <= 60:
             raise ValueError(f"task.num_objects must be in [0, 60], got {num_objects}")
@@ -246,8 +246,11 @@ class ClutterBinEnv(BaseEnv):
                     respawns[i] += 1
                     report.respawned.append(name)
                     xyz, q = self._drop_pose(rng, self.object_models[i], slot)
-                    xyz[2] += 0.05
+                    xyz[:2] = self._emptiest_xy(positions[~parked & (np.arange(len(positions)) != i)])
+                    xyz[2] = max(xyz[2], float(positions[~parked, 2].max(initial=0.0))
+                                 + float(np.linalg.norm(self.object_models[i].extents_m)) / 2 + 0.03)
                     self._set_pose(self.objects[i], xyz, q)
+                    positions[i] = xyz  # the next respawn of this round avoids it
                 else:
                     report.removed.append(name)
                     self._set_pose(self.objects[i], self._park_xyz(i), [1, 0, 0, 0])
@@ -255,6 +258,16 @@ class ClutterBinEnv(BaseEnv):
         if report.respawned or report.removed:
             log.info("pile %d: respawned %s, removed %s", report.seed, report.respawned, report.removed)
         self.pile_report = report
+
+    def _emptiest_xy(self, others: np.ndarray) -> list[float]:
+        """The point of a 7 x 7 grid over the bin's middle farthest from every other object's centre:
+        where an object that left the bin is dropped again (the first of equals)."""
+        axis = np.linspace(-0.3, 0.3, 7) * self.BIN_INNER_M
+        grid = np.stack(np.meshgrid(axis, axis, indexing="ij"), -1).reshape(-1, 2)
+        if len(others) == 0:
+            return [0.0, 0.0]
+        clearance = np.min(np.linalg.norm(grid[:, None] - others[None, :, :2], axis=2), axis=1)
+        return [float(v) for v in grid[int(np.argmax(clearance))]]
 
     def _settle_until_still(self) -> int:
         """Step until no object moves more than SETTLE_TOLERANCE_M in 0.1 s, or the step cap."""
