@@ -5,6 +5,6 @@ adversarial_dir: ???
 household_dir: ???
 scale: 1.0
 density_kg_m3: 500.0
-on_bad_mesh: error         # error | skip
+on_bad_mesh: error         # unreadable, empty, flat or slivers-only meshes: error | skip
 cache_dir: null            # null: $MVP_TASKS_CACHE or ~/.cache/mvp_tasks
 decomposition: {}          # CoACD knobs: threshold, max_convex_hull, resolution, ...

@@ -99,6 +99,20 @@ def physx_test_build(hulls: list[trimesh.Trimesh]) -> bool:
     return result.returncode == 0
 
 
+class DecompositionError(ValueError):
+    """CoACD gave no hull that survives the sanitiser and a PhysX test build (only slivers)."""
+
+
+def cache_path(mesh: trimesh.Trimesh, cache_dir: Path, params: DecompositionParams) -> Path:
+    """Where the decomposition of ``mesh`` with ``params`` is cached."""
+    return Path(cache_dir) / "coacd" / f"{cache_key(mesh, params)}.npz"
+
+
+def is_prepared(mesh: trimesh.Trimesh, cache_dir: Path, params: DecompositionParams | None = None) -> bool:
+    """Whether ``convex_decomposition`` would answer without running CoACD (convex, or cached)."""
+    return bool(mesh.is_convex) or cache_path(mesh, cache_dir, params or DecompositionParams()).exists()
+
+
 def cache_key(mesh: trimesh.Trimesh, params: DecompositionParams) -> str:
     h = hashlib.sha256()
     h.update(np.ascontiguousarray(mesh.vertices, dtype=np.float64).tobytes())
@@ -108,16 +122,19 @@ def cache_key(mesh: trimesh.Trimesh, params: DecompositionParams) -> str:
 
 
 def convex_decomposition(mesh: trimesh.Trimesh, cache_dir: Path, params: DecompositionParams | None = None,
-                         name: str = "mesh") -> list[trimesh.Trimesh]:
+                         name: str = "mesh", on_slivers: str = "hull") -> list[trimesh.Trimesh]:
     """Convex parts of ``mesh`` (metres): the mesh itself when convex, otherwise CoACD's hulls.
 
-    Cached in ``cache_dir/coacd/<key>.npz``. The result is never empty: if every hull is
-    rejected, the mesh's convex hull stands in, with a warning.
+    Cached in ``cache_dir/coacd/<key>.npz``. When every hull is rejected (slivers), the mesh's
+    convex hull stands in with a warning (``on_slivers="hull"``, cached so), or
+    ``DecompositionError`` names the mesh (``"raise"``, nothing cached).
     """
+    if on_slivers not in ("hull", "raise"):
+        raise ValueError(f"on_slivers must be 'hull' or 'raise', got {on_slivers!r}")
     params = params or DecompositionParams()
     if mesh.is_convex:
         return [mesh.convex_hull]
-    path = Path(cache_dir) / "coacd" / f"{cache_key(mesh, params)}.npz"
+    path = cache_path(mesh, cache_dir, params)
     if path.exists():
         with np.load(path) as data:
             n = int(data["count"])
@@ -133,6 +150,8 @@ def convex_decomposition(mesh: trimesh.Trimesh, cache_dir: Path, params: Decompo
     )
     hulls = sanitise_hulls([trimesh.Trimesh(vertices=v, faces=f) for v, f in result], params)
     if not hulls or not physx_test_build(hulls):
+        if on_slivers == "raise":
+            raise DecompositionError(f"{name}: CoACD gave no usable hulls (slivers only)")
         log.warning("%s: CoACD gave no usable hulls; using the convex hull of the whole mesh", name)
         hulls = [mesh.convex_hull]
     path.parent.mkdir(parents=True, exist_ok=True)
