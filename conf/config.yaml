@@ -3,7 +3,7 @@
 defaults:
   - task: clutter_bin
   - objects: procedural
-  - sensor: d435
+  - sensor: d435_crop         # the D435 rendering only the 300 x 300 pixels the detector sees (sensor=d435: all of them)
   - perception: ggcnn
   - map: default
   - controller: mvp
