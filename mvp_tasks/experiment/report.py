@@ -146,10 +146,14 @@ def _fmt(value: float) -> str:
     return "-" if value != value else f"{value:.0f}"
 
 
-def objects_cleared_pct(piles: list[dict]) -> float:
-    """Objects picked into the drop bin, in percent of the objects the finished piles started with."""
-    objects = sum(p["objects"] for p in piles)
-    return 100.0 * sum(p["picked"] for p in piles) / objects if objects else float("nan")
+def objects_cleared_pct(run: Run) -> float:
+    """Objects delivered to the drop bin (successful attempts) in percent of the objects the
+    finished piles started with. (The drop bin's own count at a pile's end, ``picked`` in
+    piles.jsonl, misses objects stacked above its count height or bounced out afterwards.)"""
+    finished = {p["pile"]: p["objects"] for p in run.piles}
+    objects = sum(finished.values())
+    delivered = sum(bool(r["success"]) for r in run.records if r["pile"] in finished)
+    return 100.0 * delivered / objects if objects else float("nan")
 
 
 def table_rows(runs: list[Run]) -> list[dict]:
@@ -170,7 +174,7 @@ def table_rows(runs: list[Run]) -> list[dict]:
             "mean_viewpoints": s["mean_viewpoints"],
             "attempts": s["attempts"],
             "piles": s["piles"],
-            "objects_cleared_pct": objects_cleared_pct(run.piles),
+            "objects_cleared_pct": objects_cleared_pct(run),
             "no_grasp": s["no_grasp"],
         })
     return rows
@@ -201,7 +205,7 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
                  "MPPH interval follows from the Wilson one at the observed mean time. Times are simulated "
                  "seconds from the start of the reach until the gripper closed (Morrison et al. 2019, Sec. VI). An attempt is an executed "
                  "grasp; a pile whose map holds no grasp the hand can execute ends without one (last column). "
-                 "Objects cleared: picked, of the objects the piles started with.")
+                 "Objects cleared: delivered to the drop bin, of the objects the piles started with.")
     lines += ["", "**Why attempts ended** (% of attempts; collision rates of executed grasps by the distance from "
               f"the grasp centre to the nearest inner wall, {NEAR_WALL_M * 100:.0f} cm apart; valid: the grasp "
               "matches a ground-truth grasp of the pile, judged with `experiment.judge_grasps=true`):", "",
