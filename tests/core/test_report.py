@@ -73,3 +73,14 @@ def test_comparisons_pair_mvp_with_the_baselines(tmp_path):
     per_pile = (tmp_path / "per_pile.csv").read_text().splitlines()
     assert per_pile[0] == "configuration,pile,success_rate_pct" and len(per_pile) == 7
     assert (tmp_path / "time_vs_objects.csv").exists()
+
+
+def test_objects_cleared_counts_deliveries_of_finished_piles():
+    from mvp_tasks.experiment.report import objects_cleared_pct
+
+    run = _run("/o/sv", [0, 1])  # one success per pile, 2 objects each
+    assert objects_cleared_pct(run) == 50.0
+    run.piles[1]["picked"] = 0  # the drop bin's own count does not matter
+    assert objects_cleared_pct(run) == 50.0
+    run.piles.pop()  # a pile not finished is left out
+    assert objects_cleared_pct(run) == 50.0
