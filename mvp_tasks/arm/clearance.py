@@ -17,6 +17,7 @@ surface after being raised that far. numpy only (the simulator adapter builds th
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -169,7 +170,7 @@ class ExecutableChoice:
     executable: bool
 
 
-def choose_executable(candidates: list[Grasp], hand: HandShape, field: HeightField, grasp_depth_m: float,
+def choose_executable(candidates: Iterable[Grasp], hand: HandShape, field: HeightField, grasp_depth_m: float,
                       min_grip_depth_m: float, width_margin_m: float, max_opening_m: float,
                       min_tcp_height_m: float = 0.0, fixture_clearance_m: float = 0.005,
                       surface_parts: str = "hand") -> ExecutableChoice | None:

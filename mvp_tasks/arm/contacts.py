@@ -16,9 +16,10 @@ class ContactReading:
     """Contact forces over one physics step (N = impulse / step).
 
     ``fixture_force_n``: the largest force between a robot link and a fixture (bin walls and
-    floors, the ground), with that link's name in ``fixture_link``; ``object_force_n``: the
-    largest between a robot link and an object; ``fixture_name`` the fixture of the largest; ``left_objects`` / ``right_objects``: the
-    indices of the objects each finger presses on (over ``touch_force_n``).
+    floors, the ground), with that link's name in ``fixture_link`` and the fixture's in
+    ``fixture_name``; ``object_force_n``: the largest between a robot link and an object;
+    ``left_objects`` / ``right_objects``: the indices of the objects each finger presses on
+    (over ``touch_force_n``).
     """
 
     fixture_force_n: float = 0.0

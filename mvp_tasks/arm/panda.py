@@ -20,6 +20,8 @@ It drives the joints' PD targets directly and steps physics through
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import numpy as np
 
 from mvp_tasks.arm.clearance import (
@@ -519,7 +521,6 @@ class PandaArm:
         """
         best = None
         opening = self.opening_for(grasp)
-        field = surface if surface is not None else self.walls()
         yaws = (grasp.angle_rad, grasp.angle_rad + np.pi) if yaw_rad is None else (float(yaw_rad),)
         for angle in yaws:
             T_grasp = np.eye(4)
@@ -527,7 +528,7 @@ class PandaArm:
             T_grasp[:3, 3] = grasp.center_xyz
             lowest = self.min_tcp_height_m
             if self.avoid_walls:
-                lowest = self.lowest_tcp_height(angle, grasp.center_xyz[:2], opening, field)
+                lowest = self.lowest_tcp_height(angle, grasp.center_xyz[:2], opening, surface)
             raised = float(max(0.0, lowest - grasp.center_xyz[2]))
             T_grasp[2, 3] += raised
             T_pre = T_grasp.copy()
@@ -546,7 +547,7 @@ class PandaArm:
                 best = (cost, to_pre[:, :_N_ARM], down[:, :_N_ARM], T_grasp, raised)
         return None if best is None else best[1:]
 
-    def choose_grasp(self, candidates: list[Grasp], surface: HeightField, grasp_depth_m: float,
+    def choose_grasp(self, candidates: Iterable[Grasp], surface: HeightField, grasp_depth_m: float,
                      min_grip_depth_m: float) -> ExecutableChoice | None:
         """The first of ``candidates`` (best first) whose hand clears ``surface`` while the fingers
         still reach ``min_grip_depth_m`` below the grasp's surface, asked to go ``grasp_depth_m``
@@ -554,8 +555,8 @@ class PandaArm:
         (:func:`~mvp_tasks.arm.clearance.choose_executable`); the first one outright without
         ``avoid_walls``. None without candidates."""
         if not self.avoid_walls:
-            return (ExecutableChoice(candidates[0], 0, candidates[0].angle_rad, self.opening_for(candidates[0]), 0.0,
-                                     True) if candidates else None)
+            best = next(iter(candidates), None)
+            return None if best is None else ExecutableChoice(best, 0, best.angle_rad, self.opening_for(best), 0.0, True)
         return choose_executable(candidates, self.hand_shape, surface, grasp_depth_m, min_grip_depth_m,
                                  self.grasp_width_margin_m, self.max_opening_m, self.min_tcp_height_m,
                                  self.wall_clearance_m, self.surface_parts)

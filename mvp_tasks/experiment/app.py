@@ -7,9 +7,8 @@ import logging
 import sys
 from pathlib import Path
 
-import hydra.utils
 import numpy as np
-from hydra.utils import instantiate
+from hydra.utils import get_class, instantiate
 from omegaconf import DictConfig, OmegaConf
 
 log = logging.getLogger(__name__)
@@ -25,7 +24,7 @@ def _instantiate(cfg: DictConfig, group: str, optional: dict | None = None, **ru
     ``optional`` only to a constructor that names them (the ground truth to an oracle detector)."""
     try:
         if optional:
-            target = hydra.utils.get_class(cfg[group]._target_)
+            target = get_class(cfg[group]._target_)
             accepted = inspect.signature(target).parameters
             runtime.update({k: v for k, v in optional.items() if k in accepted})
         if runtime:

@@ -186,10 +186,7 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
     rows = table_rows(runs)
     diagnostics = diagnostic_rows(runs)
     csv_path, md_path = out_dir / "table2.csv", out_dir / "table2.md"
-    with csv_path.open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=(*COLUMNS, *DIAGNOSTIC_COLUMNS))
-        writer.writeheader()
-        writer.writerows({**r, **d} for r, d in zip(rows, diagnostics))
+    _write_csv(csv_path, (*COLUMNS, *DIAGNOSTIC_COLUMNS), ({**r, **d} for r, d in zip(rows, diagnostics)))
     lines = [
         "| Configuration | Success rate (%) | 95 % CI, piles | 95 % CI, attempts | Mean time per pick (s) | MPPH "
         "| MPPH 95 % CI | Mean viewpoints | Attempts | Piles | Objects cleared (%) | Piles ended, no grasp |",

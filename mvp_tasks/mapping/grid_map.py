@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import numbers
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,6 +41,12 @@ def _require_int(name: str, value, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
         raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
     return int(value)
+
+
+def _require_nonnegative(name: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (math.isfinite(value) and value >= 0):
+        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+    return float(value)
 
 
 def _require_positive(name: str, value) -> float:
@@ -87,12 +94,7 @@ class GridSpec:
         object.__setattr__(self, "cell_size_m", cell)
         object.__setattr__(self, "quality_bins", _require_int("GridSpec.quality_bins", self.quality_bins, 1))
         object.__setattr__(self, "angle_bins", _require_int("GridSpec.angle_bins", self.angle_bins, 1))
-        prior = self.prior_count
-        if isinstance(prior, bool) or not isinstance(prior, numbers.Real) or not (
-            math.isfinite(prior) and prior >= 0
-        ):
-            raise ValueError(f"GridSpec.prior_count must be a finite number >= 0, got {prior!r}")
-        object.__setattr__(self, "prior_count", float(prior))
+        object.__setattr__(self, "prior_count", _require_nonnegative("GridSpec.prior_count", self.prior_count))
 
     @property
     def cells(self) -> int:
@@ -221,11 +223,7 @@ class GridMap:
             raise ValueError(f"GridMap.selection must be one of {SELECTIONS}, got {selection!r}")
         self.selection = selection
         self.min_observations = _require_int("GridMap.min_observations", min_observations, 1)
-        if isinstance(min_width_m, bool) or not isinstance(min_width_m, numbers.Real) or not (
-            math.isfinite(min_width_m) and min_width_m >= 0
-        ):
-            raise ValueError(f"GridMap.min_width_m must be a finite number >= 0, got {min_width_m!r}")
-        self.min_width_m = float(min_width_m)
+        self.min_width_m = _require_nonnegative("GridMap.min_width_m", min_width_m)
 
         nq, na = spec.quality_bins, spec.angle_bins
         # Observed counts only (the prior is added when read). One extra "trash" cell at flat
@@ -536,18 +534,20 @@ class GridMap:
         """
         return self._cached("best", lambda: next(iter(self.grasp_candidates(1)), None))
 
-    def grasp_candidates(self, limit: int) -> list[Grasp]:
-        """Up to ``limit`` grasps of the pickable cells, best ``selection_score`` first."""
+    def grasp_candidates(self, limit: int) -> Iterator[Grasp]:
+        """Up to ``limit`` grasps of the pickable cells, best ``selection_score`` first, each made
+        only when the iteration reaches it (a caller that stops at the first usable one pays for
+        no more)."""
         limit = _require_int("GridMap.grasp_candidates: limit", limit, 1)
         score = self._cached("score", self._selection_score).reshape(-1)
         pickable = int(np.count_nonzero(np.isfinite(score)))
         if pickable == 0:
-            return []
+            return iter(())
         if limit == 1:  # ties go to the first cell in raster order, as np.argmax breaks them
             top = [int(np.argmax(score))]
         else:
             top = np.argsort(-score, kind="stable")[: min(limit, pickable)]
-        return [self._cell_grasp(int(flat)) for flat in top]
+        return (self._cell_grasp(int(flat)) for flat in top)
 
     def _cell_grasp(self, k: int) -> Grasp:
         count, mean, _ = self._moments()

@@ -127,7 +127,8 @@ class MeshDirObjectSet:
 
     def _readable(self, category: str) -> list[Path]:
         """The files of a category whose mesh reads, in folder order (excluding those CoACD failed on)."""
-        usable = [p for p in self._files[category] if self._mesh(p) is not None and self._models.get(p, 0) is not None]
+        failed = {p for p, model in self._models.items() if model is None}
+        usable = [p for p in self._files[category] if self._mesh(p) is not None and p not in failed]
         if not usable:
             raise ValueError(f"objects.{category}_dir: no usable mesh among {len(self._files[category])} files")
         return usable
