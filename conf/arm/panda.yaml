@@ -8,11 +8,12 @@ control_period_s: 0.1
 z_max_m: 0.5
 z_min_m: 0.2
 start_xy_m: [0.0, 0.0]
-start_jitter_m: 0.05          # uniform +-5 cm on the start, seeded
+start_jitter_m: 0.05          # the start is jittered by N(0, 5 cm) per axis, seeded (authors' code)
+start_jitter: normal          # normal | uniform (+-start_jitter_m)
 workspace_half_xy_m: 0.15     # the camera stays over the 30 cm bin
 # grasping
 pregrasp_height_m: 0.05
-grasp_width_margin_m: 0.02
+grasp_width_margin_m: 0.0     # the fingers open to the asked width (authors' code) or, failing that, fully
 max_opening_m: 0.08           # the Panda hand's full opening
 min_tcp_height_m: 0.012       # the fingertips reach ~1 cm below the TCP
 lift_height_m: 0.25

@@ -9,9 +9,10 @@ spec:
   quality_bins: 10
   angle_bins: 18
   prior_count: 1.0
-edge_cells: 4              # border rings best_grasp never picks (2 cm past the bin's walls)
-failure_sigma_m: 0.01      # Gaussian blacklisted around a failed grasp
-failure_decay: 0.5         # the failure map halves at each new failure (authors' code)
+edge_cells: 1              # border rings best_grasp never picks (authors' code; 4 = the 2 cm past the bin's walls)
+failure_sigma_m: 0.0075    # failure map (authors' code): new = decay * old + gain * Gaussian of this sigma, peak 1
+failure_decay: 0.5
+failure_gain: 0.5
 selection: observed        # rank cells by their observations' mean quality (Eq. 2, no prior) | prior (authors' code)
 min_observations: 5        # observed: a cell needs this many observations to be picked ...
 min_width_m: 0.005         # ... and a mean width of at least this (floor pixels have ~0)

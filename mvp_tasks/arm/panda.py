@@ -65,6 +65,10 @@ _PATH_STEP_M = 0.01
 _PATH_STEP_RAD = 0.05
 
 
+#: The start jitter laws of ``PandaArm.start_jitter``.
+START_JITTERS = ("normal", "uniform")
+
+
 class PandaArm:
     """The Panda + wrist camera of ClutterBin-v1 (Hydra schema = this constructor).
 
@@ -76,7 +80,8 @@ class PandaArm:
     directions by (the paper: 0.1 m/s); ``control_period_s``: the default ``follow`` step
     (10 Hz); ``z_max_m`` / ``z_min_m``: the camera's start and final heights; the camera is
     kept inside them and within ``workspace_half_xy_m`` of the bin centre; ``start_xy_m`` +
-    a uniform +-``start_jitter_m`` draw: the start. ``pregrasp_height_m``: above the grasp;
+    a seeded draw of ``start_jitter_m`` (``start_jitter="normal"``: N(0, start_jitter_m) per
+    axis, the authors' code, clipped to the workspace; ``"uniform"``: +-start_jitter_m): the start. ``pregrasp_height_m``: above the grasp;
     the fingers open to ``width + grasp_width_margin_m``, at most ``max_opening_m``;
     ``min_tcp_height_m``: the lowest fingertip centre (TCP) above the bin floor a grasp may
     ask for (the fingertips reach ~1 cm below it); ``lift_height_m``: TCP height of the lift
@@ -97,8 +102,8 @@ class PandaArm:
 
     def __init__(self, env=None, speed_mps: float = 0.1, control_period_s: float = 0.1,
                  z_max_m: float = 0.5, z_min_m: float = 0.2, start_xy_m: tuple[float, float] = (0.0, 0.0),
-                 start_jitter_m: float = 0.05, workspace_half_xy_m: float = 0.15,
-                 pregrasp_height_m: float = 0.05, grasp_width_margin_m: float = 0.02,
+                 start_jitter_m: float = 0.05, start_jitter: str = "normal", workspace_half_xy_m: float = 0.15,
+                 pregrasp_height_m: float = 0.05, grasp_width_margin_m: float = 0.0,
                  max_opening_m: float = PANDA_MAX_OPENING_M, min_tcp_height_m: float = 0.012,
                  lift_height_m: float = 0.25, release_height_m: float = 0.15, velocity_scale: float = 0.5,
                  acceleration_scale: float = 0.5,
@@ -133,6 +138,9 @@ class PandaArm:
         self.z_max_m, self.z_min_m = float(z_max_m), float(z_min_m)
         self.start_xy_m = np.asarray(start_xy_m, dtype=np.float64).reshape(2)
         self.start_jitter_m = float(start_jitter_m)
+        if start_jitter not in START_JITTERS:
+            raise ValueError(f"arm.start_jitter must be one of {list(START_JITTERS)}, got {start_jitter!r}")
+        self.start_jitter = start_jitter
         self.workspace_half_xy_m = float(workspace_half_xy_m)
         self.pregrasp_height_m = float(pregrasp_height_m)
         self.grasp_width_margin_m = float(grasp_width_margin_m)
@@ -292,6 +300,22 @@ class PandaArm:
         return self._camera_ref[:3, 3].copy()
 
     @property
+    def hand_yaw_rad(self) -> float:
+        """The finger axis's angle about world z now, in the ``tcp_rotation`` convention, [0, pi)."""
+        self._bind()
+        y_axis = self._ik_tcp.forward(self._q_full(self._q_cmd))[:3, 1]
+        return float(np.mod(np.arctan2(y_axis[1], y_axis[0]), np.pi))
+
+    def yaw_rate_toward(self, angle_rad: float, gain_per_s: float = 1.0, max_radps: float = 0.5) -> float:
+        """The camera yaw rate (rad/s, for ``follow``) that turns the fingers toward a grasp at
+        ``angle_rad``: ``gain_per_s`` x the error, wrapped to [-pi/2, pi/2) (the gripper is
+        symmetric), at most ``max_radps`` either way (faster, the wrist's joints exceed their
+        scaled speed limits within a 10 Hz step). Turning the camera by +t about the vertical
+        turns the fingers by +t."""
+        error = float(np.mod(angle_rad - self.hand_yaw_rad + np.pi / 2, np.pi) - np.pi / 2)
+        return float(np.clip(gain_per_s * error, -max_radps, max_radps))
+
+    @property
     def tcp_xyz(self) -> np.ndarray:
         """The fingertip centre (TCP) in the world, metres."""
         self._bind()
@@ -353,13 +377,18 @@ class PandaArm:
     def move_to_start(self, camera_xyz=None) -> None:
         """Put the camera above the bin pointing straight down, then restart the clock at 0.
 
-        Without ``camera_xyz`` the start is (``start_xy_m`` + a seeded uniform
-        +-``start_jitter_m`` draw, ``z_max_m``). The arm gets there along a timed path (from
+        Without ``camera_xyz`` the start is (``start_xy_m`` + the seeded ``start_jitter`` draw,
+        ``z_max_m``), inside the workspace. The arm gets there along a timed path (from
         the drop bin after a pick), which is not counted on the clock.
         """
         self._bind()
         if camera_xyz is None:
-            xy = self.start_xy_m + self._rng.uniform(-self.start_jitter_m, self.start_jitter_m, size=2)
+            if self.start_jitter == "normal":
+                offset = self._rng.normal(0.0, self.start_jitter_m, size=2)
+            else:
+                offset = self._rng.uniform(-self.start_jitter_m, self.start_jitter_m, size=2)
+            half = self.workspace_half_xy_m
+            xy = np.clip(self.start_xy_m + offset, -half, half)
             target_xyz = np.array([xy[0], xy[1], self.z_max_m])
         else:
             target_xyz = np.asarray(camera_xyz, dtype=np.float64).reshape(3)

@@ -49,7 +49,9 @@ class ExperimentSettings:
     lets them); 1 executes the map's best grasp as it is. When none of them is executable the
     pile ends ("no_grasp"), unless ``attempt_unexecutable``, which executes the best one all the
     same. ``judge_grasps``: compare every executed grasp with the ground-truth grasps of the
-    settled pile (``grasp_valid`` in the record; about 1 s per attempt).
+    settled pile (``grasp_valid`` in the record; about 1 s per attempt). ``align_wrist``: while
+    reaching, the camera turns about the vertical at 1 rad/s per radian of the fingers' yaw error
+    to the map's best grasp (the authors' code), so the hand arrives aligned with it.
     """
 
     piles: int = 1
@@ -57,11 +59,12 @@ class ExperimentSettings:
     seed: int = 0
     max_attempts: int | None = None
     max_consecutive_failures: int = 5
-    min_quality: float = 0.1
+    min_quality: float = 0.0
     max_reach_steps: int = 200
-    grasp_depth_m: float = 0.02
+    grasp_depth_m: float = 0.01
     grasp_candidates: int = 1000
-    min_grip_depth_m: float = 0.015
+    min_grip_depth_m: float = 0.005
+    align_wrist: bool = True
     attempt_unexecutable: bool = False
     judge_grasps: bool = False
     record_video: bool = False
@@ -89,8 +92,12 @@ class ExperimentSettings:
             raise ValueError(f"experiment.max_reach_steps must be >= 1, got {self.max_reach_steps}")
         if self.grasp_candidates < 1:
             raise ValueError(f"experiment.grasp_candidates must be >= 1, got {self.grasp_candidates}")
-        if not 0.0 <= self.min_grip_depth_m <= 0.1:
-            raise ValueError(f"experiment.min_grip_depth_m must be in [0, 0.1] m, got {self.min_grip_depth_m}")
+        if not 0.0 <= self.min_grip_depth_m <= self.grasp_depth_m:
+            raise ValueError(f"experiment.min_grip_depth_m must be in [0, experiment.grasp_depth_m="
+                             f"{self.grasp_depth_m}] m, got {self.min_grip_depth_m}")
+        for name in ("align_wrist", "attempt_unexecutable", "judge_grasps", "record_video"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"experiment.{name} must be true or false, got {getattr(self, name)!r}")
         if self.torch_threads < 1:
             raise ValueError(f"experiment.torch_threads must be >= 1, got {self.torch_threads}")
 
@@ -137,7 +144,9 @@ def run_attempt(world: PickWorld, settings: ExperimentSettings, video=None) -> d
         velocity = policy.command(grid, camera_xyz)
         if velocity is None:
             break
-        followed = arm.follow(np.asarray(velocity) * arm.speed_mps, 0.0, arm.control_period_s)
+        best = grid.best_grasp() if settings.align_wrist else None
+        yaw_rate = 0.0 if best is None else arm.yaw_rate_toward(best.angle_rad)
+        followed = arm.follow(np.asarray(velocity) * arm.speed_mps, yaw_rate, arm.control_period_s)
         if not followed:  # the arm cannot follow (IK, joint limits): grasp from where it stopped
             reach_reason = f"reach_stopped:{followed.reason}"
             log.info("reach stopped at %s: %s", np.round(arm.camera_xyz, 3), followed.reason)

@@ -35,9 +35,12 @@ class Run:
         return summarize(self.records)
 
 
-def run_label(controller: dict) -> tuple[str, tuple]:
-    """A row label and sort key from a run's resolved controller config."""
+def run_label(controller: dict, grasp_map: dict | None = None) -> tuple[str, tuple]:
+    """A row label and sort key from a run's resolved controller (and map) config."""
     name = str(controller.get("_target_", "?")).rsplit(".", 1)[-1]
+    map_name = str((grasp_map or {}).get("_target_", "")).rsplit(".", 1)[-1]
+    if name == "SingleViewPolicy" and map_name == "GridMap":
+        return "Single viewpoint, grid map", (_ORDER[name], 1)
     if name == "MVPPolicy":
         gamma = float(controller.get("gamma", float("nan")))
         return f"MVP, gamma = {gamma:g}", (_ORDER[name], gamma)
@@ -107,7 +110,7 @@ def find_runs(root: Path) -> list[Run]:
         summary_path = results.parent / "summary.json"
         config = json.loads(summary_path.read_text()).get("config", {}) if summary_path.exists() else {}
         controller = config.get("controller", {})
-        label, key = run_label(controller)
+        label, key = run_label(controller, config.get("map"))
         detector = str(config.get("perception", {}).get("_target_", "")).rsplit(".", 1)[-1]
         if detector == "OracleGraspPredictor":
             label, key = f"{label}, oracle perception", (-1, *key)

@@ -176,12 +176,13 @@ class GridMap:
     """The grid map M: per-cell histograms of grasp observations (Morrison et al. 2019, Sec. IV-A).
 
     ``GridMap(spec)`` makes a J x K map whose joint bins all start at ``spec.prior_count``.
-    ``edge_cells``: rings of cells along the border that ``best_grasp`` never picks (the map
-    reaches 2 cm past the 0.30 m bin's inner walls, i.e. 4 cells of 5 mm).
-    ``failure_sigma_m`` and ``failure_decay``: ``add_failure`` multiplies the failure map by
-    ``failure_decay`` (the authors' code halves it) and adds a unit Gaussian of that standard
-    deviation around the failed grasp; ``best_grasp`` subtracts the failure map from the mean
-    quality. ``ignored_points``: points dropped by ``add_observation`` since ``reset``.
+    ``edge_cells``: rings of cells along the border that ``best_grasp`` never picks (the
+    authors' code: 1; the map reaches 2 cm, 4 cells, past the 0.30 m bin's inner walls).
+    ``failure_sigma_m``, ``failure_decay`` and ``failure_gain``: ``add_failure`` sets the failure
+    map to ``failure_decay`` x itself + ``failure_gain`` x a Gaussian of that standard deviation,
+    peak 1 at the failed grasp's cell and truncated at 3 sigma (the authors' code: 0.5, 0.5 and
+    7.5 mm); ``best_grasp`` ranks cells by their mean quality minus the failure map, clipped to
+    [0, 1]. ``ignored_points``: points dropped by ``add_observation`` since ``reset``.
 
     Which cells ``best_grasp`` and ``grasp_candidates`` may pick, and how they rank them:
     ``selection="observed"`` ranks by the mean quality of the cell's observations alone (the
@@ -195,9 +196,10 @@ class GridMap:
     def __init__(
         self,
         spec: GridSpec | None = None,
-        edge_cells: int = 4,
-        failure_sigma_m: float = 0.01,
+        edge_cells: int = 1,
+        failure_sigma_m: float = 0.0075,
         failure_decay: float = 0.5,
+        failure_gain: float = 0.5,
         selection: str = "observed",
         min_observations: int = 5,
         min_width_m: float = 0.005,
@@ -219,6 +221,7 @@ class GridMap:
         ):
             raise ValueError(f"GridMap.failure_decay must be in [0, 1], got {failure_decay!r}")
         self.failure_decay = float(failure_decay)
+        self.failure_gain = _require_nonnegative("GridMap.failure_gain", failure_gain)
         if selection not in SELECTIONS:
             raise ValueError(f"GridMap.selection must be one of {SELECTIONS}, got {selection!r}")
         self.selection = selection
@@ -423,16 +426,24 @@ class GridMap:
     def add_failure(self, xy) -> None:
         """Blacklist the neighbourhood of a failed grasp at world ``xy`` (the authors' code).
 
-        The failure map is multiplied by ``failure_decay`` (halved by default), then a unit
-        Gaussian of ``failure_sigma_m`` centred on ``xy`` is added. Accepts (2,) or (3,).
+        failure <- failure_decay * failure + failure_gain * G, where G is the Gaussian of
+        ``failure_sigma_m`` about the centre of the cell holding ``xy``, peak 1, cut off past
+        3 sigma along each axis: the authors' ``gaussian_filter`` of a one-hot cell, divided by
+        its maximum. Accepts (2,) or (3,).
         """
         p = np.asarray(xy, dtype=np.float64).reshape(-1)
         if p.shape not in ((2,), (3,)) or not np.all(np.isfinite(p)):
             raise ValueError(f"add_failure: xy must be 2 (or 3) finite numbers, got {xy!r}")
-        gx = np.exp(-0.5 * ((self._xs - p[0]) / self.failure_sigma_m) ** 2)
-        gy = np.exp(-0.5 * ((self._ys - p[1]) / self.failure_sigma_m) ** 2)
+        cell = self.spec.cell_size_m
+        sigma = self.failure_sigma_m / cell
+        radius = int(3.0 * sigma + 0.5)  # scipy.ndimage's truncate=3 kernel radius
+        x0, y0 = self.spec.origin_xy
+        n = self.spec.cells
+        ij = np.clip(np.floor((p[:2] - (x0, y0)) / cell), 0, n - 1).astype(int)
+        d = np.arange(n)
+        gx, gy = (np.where(np.abs(d - c) <= radius, np.exp(-0.5 * ((d - c) / sigma) ** 2), 0.0) for c in ij)
         self._failure *= self.failure_decay
-        self._failure += np.outer(gx, gy)
+        self._failure += self.failure_gain * np.outer(gx, gy)
         self._version += 1
 
     # ------------------------------------------------------------- statistics
@@ -506,7 +517,8 @@ class GridMap:
         """(J, K): the score ``best_grasp`` ranks cells by, -inf where a cell may not be picked.
 
         The mean quality (of the observations alone with ``selection="observed"``, prior
-        included with ``"prior"``) minus the failure map; -inf on the ``edge_cells`` border,
+        included with ``"prior"``) minus the failure map, clipped to [0, 1] (the authors'
+        code); -inf on the ``edge_cells`` border,
         where no observation landed and (``"observed"``) where fewer than ``min_observations``
         did or the mean width is under ``min_width_m``.
         """
@@ -523,14 +535,14 @@ class GridMap:
             width = self._width_sum.reshape(count.shape) / np.maximum(count, 1)
             allowed = (count >= self.min_observations) & (width >= self.min_width_m)
         allowed[:e, :] = allowed[n - e:, :] = allowed[:, :e] = allowed[:, n - e:] = False
-        return np.where(allowed, quality - self._failure, -np.inf)
+        return np.where(allowed, np.clip(quality - self._failure, 0.0, 1.0), -np.inf)
 
     def best_grasp(self) -> Grasp | None:
         """The grasp of the pickable cell with the highest ``selection_score``; None if no cell
         may be picked.
 
         Its centre is the cell's centre at the cell's mean surface height; angle, width, quality
-        and entropy are the cell's (quality: the ranking's mean, without the failure penalty).
+        and entropy are the cell's (quality: the ranking's score, after the failure penalty).
         """
         return self._cached("best", lambda: next(iter(self.grasp_candidates(1)), None))
 
@@ -557,6 +569,7 @@ class GridMap:
         weights = self._j_obs[i, j] @ self._qvalues
         qcounts = self._q_obs[i, j] + self.spec.prior_count * self.spec.angle_bins
         quality = mean[i, j] if self.selection == "prior" else float(self._q_obs[i, j] @ self._qvalues / c)
+        quality = min(1.0, max(0.0, quality - self._failure[i, j]))
         cached = self._cache.get("entropy")
         entropy = cached[1][i, j] if cached and cached[0] == self._version else quality_entropy(qcounts)
         return Grasp(

@@ -101,7 +101,7 @@ class NoExplorationPolicy(ObservesEveryStep):
         self.views = views
         self.window_m = check_positive("NoExplorationPolicy.window_m", window_m)
         self.min_descent_share = check_fraction(
-            "NoExplorationPolicy.min_descent_share", min_descent_share
+            "NoExplorationPolicy.min_descent_share", min_descent_share, low_open=False
         )
         self.control_period_s = check_positive("NoExplorationPolicy.control_period_s", control_period_s)
         self.speed_mps = check_positive("NoExplorationPolicy.speed_mps", speed_mps)

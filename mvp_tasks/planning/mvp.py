@@ -8,7 +8,8 @@ inside a local window around it. E[I] is the expected information gain of a view
 each cell: the quality entropy of the grid map weighted by a Gaussian over the camera's
 footprint at the current height (sigma = footprint width / 6). r(p) is the exploration cost:
 the distance to the cell of best mean quality, in units of ``distance_scale_m``, scaled by
-how far the camera has descended, 1 - (z - z_min) / (z_max - z_min). numpy only.
+how far the camera has descended: 0 at the start, 1 from ``cost_ramp_m`` below it (the
+authors' code). numpy and scipy.ndimage.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import math
 import numbers
 
 import numpy as np
+from scipy.ndimage import gaussian_filter
 
 from mvp_tasks.planning.base import (
     ObservesEveryStep,
@@ -29,16 +31,24 @@ from mvp_tasks.planning.base import (
 
 __all__ = [
     "DEFAULT_FOV_RAD",
+    "INFORMATION_BORDERS",
     "MVPPolicy",
     "expected_information_gain",
+    "cost_height_factor",
     "exploration_cost",
     "footprint_kernel",
     "footprint_width_m",
+    "reflected_information_gain",
 ]
 
 #: Horizontal field of view of a 640 x 480 D435-like depth camera with a 58 deg vertical FOV:
 #: 2 atan(tan(29 deg) * 640 / 480) ~ 1.273 rad.
 DEFAULT_FOV_RAD = 2.0 * math.atan(math.tan(math.radians(29.0)) * 640.0 / 480.0)
+
+#: How E[I] treats the map's border: "reflect" blurs the whole entropy map with a reflecting
+#: border (the authors' code); "inside" averages only the map cells inside the footprint,
+#: leaving out the ``edge_cells`` rings where no grasp is picked.
+INFORMATION_BORDERS = ("reflect", "inside")
 
 
 def footprint_width_m(height_m: float, fov_rad: float) -> float:
@@ -98,29 +108,44 @@ def expected_information_gain(
     return np.divide(gain, weight, out=np.zeros_like(gain), where=weight > 0)
 
 
+def reflected_information_gain(entropy: np.ndarray, cell_size_m: float, footprint_width_m: float) -> np.ndarray:
+    """E[I] as the authors' code computes it: the entropy map (J, K) blurred by a Gaussian of
+    sigma = (footprint width in whole cells) / 6, cut at 3 sigma, with a reflecting border
+    (``scipy.ndimage.gaussian_filter``; Morrison et al. 2019, Eq. 3). A footprint under one
+    cell gives the entropy itself."""
+    h = np.asarray(entropy, dtype=np.float64)
+    sigma_cells = math.floor(footprint_width_m / cell_size_m + 1e-9) / 6.0
+    if sigma_cells <= 0.0:
+        return h.copy()
+    return gaussian_filter(h, sigma_cells, mode="reflect", truncate=3.0)
+
+
+def cost_height_factor(camera_z_m: float, z_start_m: float, ramp_m: float) -> float:
+    """The exploration cost's height factor (the authors' code): 1 - clip((z - z_full) / ramp_m
+    + 0.01, 0, 1) with z_full = z_start_m - ramp_m, so ~0 at the start height and 1 from
+    ``ramp_m`` below it down."""
+    z_full = z_start_m - ramp_m
+    return 1.0 - min(1.0, max(0.0, (camera_z_m - z_full) / ramp_m + 0.01))
+
+
 def exploration_cost(
     xs_m: np.ndarray,
     ys_m: np.ndarray,
     best_xy: np.ndarray | None,
-    camera_z_m: float,
-    z_max_m: float,
-    z_min_m: float,
+    height_factor: float,
     distance_scale_m: float,
 ) -> np.ndarray:
     """r(p) for a viewpoint above each cell (Morrison et al. 2019, Sec. IV-C, Eq. 4).
 
-    ||p_xy - c_xy|| / distance_scale_m * (1 - (z - z_min) / (z_max - z_min)), the height factor
-    clipped to [0, 1]; ``xs_m`` (J,), ``ys_m`` (K,) the cell centres, ``best_xy`` the best cell
-    c (None: no grasp yet, cost 0).
+    ||p_xy - c_xy|| / distance_scale_m * ``height_factor`` (``cost_height_factor``); ``xs_m``
+    (J,), ``ys_m`` (K,) the cell centres, ``best_xy`` the best cell c (None: no grasp yet, cost 0).
     """
     xs = np.asarray(xs_m, dtype=np.float64)
     ys = np.asarray(ys_m, dtype=np.float64)
     if best_xy is None:
         return np.zeros((xs.size, ys.size))
-    factor = 1.0 - (camera_z_m - z_min_m) / (z_max_m - z_min_m)
-    factor = min(1.0, max(0.0, factor))
     dist = np.hypot(xs[:, None] - best_xy[0], ys[None, :] - best_xy[1])
-    return dist * (factor / distance_scale_m)
+    return dist * (height_factor / distance_scale_m)
 
 
 class MVPPolicy(ObservesEveryStep):
@@ -130,13 +155,14 @@ class MVPPolicy(ObservesEveryStep):
     ``z_min_m``: start and final camera heights above the bin floor; ``fov_rad``: the field of
     view whose footprint weights the entropy; ``window_m``: radius of the local window the
     target is chosen in (the horizontal part is offset / window_m, so at most 1);
-    ``distance_scale_m``: unit of the cost's distance; ``min_descent_share``: the smallest
+    ``distance_scale_m``: unit of the cost's distance; ``cost_ramp_m``: the cost's height factor
+    grows from 0 at ``z_max_m`` to 1 at ``cost_ramp_m`` below it (the authors' 0.55 -> 0.40 m);
+    ``min_descent_share``: the smallest
     |v_z| (the horizontal part is capped at sqrt(1 - share^2)) so that every reach ends within
     (z_max - z_min) / (share * speed) seconds; ``control_period_s`` / ``speed_mps``: the loop's
     rate and speed, which set the stop tolerance (half a step above ``z_min_m``);
-    ``ignore_map_border``: leave the map's ``edge_cells`` rings, where the map never picks a
-    grasp (the bin's walls), out of E[I]. Counted, the walls' unpickable ridges and occluded
-    corners kept pulling the camera onto the workspace's limits.
+    ``information_border``: one of ``INFORMATION_BORDERS``, "reflect" (the authors' blur) or
+    "inside" (only the map's pickable cells count).
     """
 
     def __init__(
@@ -147,10 +173,11 @@ class MVPPolicy(ObservesEveryStep):
         fov_rad: float = DEFAULT_FOV_RAD,
         window_m: float = 0.1,
         distance_scale_m: float = 0.15,
+        cost_ramp_m: float = 0.15,
         min_descent_share: float = 0.3,
         control_period_s: float = 0.1,
         speed_mps: float = 0.1,
-        ignore_map_border: bool = True,
+        information_border: str = "reflect",
     ) -> None:
         if isinstance(gamma, bool) or not isinstance(gamma, numbers.Real) or not (
             math.isfinite(gamma) and gamma >= 0
@@ -163,12 +190,14 @@ class MVPPolicy(ObservesEveryStep):
             raise ValueError(f"MVPPolicy.fov_rad must be below pi, got {fov_rad!r}")
         self.window_m = check_positive("MVPPolicy.window_m", window_m)
         self.distance_scale_m = check_positive("MVPPolicy.distance_scale_m", distance_scale_m)
-        self.min_descent_share = check_fraction("MVPPolicy.min_descent_share", min_descent_share)
+        self.cost_ramp_m = check_positive("MVPPolicy.cost_ramp_m", cost_ramp_m)
+        self.min_descent_share = check_fraction("MVPPolicy.min_descent_share", min_descent_share, low_open=False)
         self.control_period_s = check_positive("MVPPolicy.control_period_s", control_period_s)
         self.speed_mps = check_positive("MVPPolicy.speed_mps", speed_mps)
-        if not isinstance(ignore_map_border, bool):
-            raise ValueError(f"MVPPolicy.ignore_map_border must be true or false, got {ignore_map_border!r}")
-        self.ignore_map_border = ignore_map_border
+        if information_border not in INFORMATION_BORDERS:
+            raise ValueError(f"MVPPolicy.information_border must be one of {list(INFORMATION_BORDERS)}, "
+                             f"got {information_border!r}")
+        self.information_border = information_border
         self._max_horizontal = math.sqrt(1.0 - self.min_descent_share**2)
         self._stop_tolerance_m = 0.5 * self.speed_mps * self.control_period_s
         self._viewpoints = 0
@@ -178,9 +207,12 @@ class MVPPolicy(ObservesEveryStep):
         ``rows`` x ``cols`` cells if given)."""
         width = footprint_width_m(camera_z_m, self.fov_rad)
         cell = grid.spec.cell_size_m
+        if self.information_border == "reflect":
+            gain = reflected_information_gain(grid.entropy(), cell, width)
+            return gain[np.ix_(*(np.arange(n) if idx is None else np.asarray(idx)
+                                 for idx, n in ((rows, gain.shape[0]), (cols, gain.shape[1]))))]
         sigma = max(width / 6.0, 1e-3 * cell)
-        border = grid.edge_cells if self.ignore_map_border else 0
-        return expected_information_gain(grid.entropy(), cell, sigma, 0.5 * width, rows, cols, border)
+        return expected_information_gain(grid.entropy(), cell, sigma, 0.5 * width, rows, cols, grid.edge_cells)
 
     def utility(self, grid, camera_xyz: np.ndarray, rows=None, cols=None) -> np.ndarray:
         """(J, K): U = E[I] - gamma * r for a view above each cell at the camera's height (only
@@ -193,8 +225,8 @@ class MVPPolicy(ObservesEveryStep):
         xs, ys = grid.spec.cell_centers_m()
         cost = exploration_cost(
             xs if rows is None else xs[rows], ys if cols is None else ys[cols],
-            None if best is None else best.center_xyz[:2], p[2],
-            self.z_max_m, self.z_min_m, self.distance_scale_m,
+            None if best is None else best.center_xyz[:2],
+            cost_height_factor(p[2], self.z_max_m, self.cost_ramp_m), self.distance_scale_m,
         )
         return gain - self.gamma * cost
 

@@ -48,25 +48,35 @@ def test_every_table2_variant_sets_its_controller(variant):
         assert target == "MVPPolicy"
         assert cfg.controller.gamma == pytest.approx(int(variant[5:]) / 100)
     else:
-        expected = {"single_view": "SingleViewPolicy", "no_exploration": "NoExplorationPolicy",
-                    "fixed_25": "FixedSpiralPolicy", "fixed_50": "FixedSpiralPolicy"}[variant]
+        expected = {"single_view": "SingleViewPolicy", "single_view_map": "SingleViewPolicy",
+                    "no_exploration": "NoExplorationPolicy", "fixed_25": "FixedSpiralPolicy",
+                    "fixed_50": "FixedSpiralPolicy"}[variant]
         assert target == expected
         if variant.startswith("fixed"):
             assert cfg.controller.n_views == int(variant[-2:])
+
+
+def test_single_view_is_the_detectors_best_pixel_from_the_centre_and_its_map_ablation_is_not():
+    paper = _compose(["variant=single_view"])
+    assert paper.map._target_.endswith("SingleFrameGrasps") and paper.arm.start_jitter_m == 0.0
+    assert _compose(["controller=single_view"]).map._target_.endswith("SingleFrameGrasps")
+    ablation = _compose(["variant=single_view_map"])
+    assert ablation.map._target_.endswith("GridMap")
+    assert ablation.arm.start_jitter_m == _compose().arm.start_jitter_m > 0
 
 
 def test_table2_preset_sweeps_every_row_in_parallel():
     cfg = _compose(["experiment=table2"], hydra_config=True)
     assert cfg.hydra.mode.name == "MULTIRUN"
     rows = cfg.hydra.sweeper.params.variant.split(",")
-    assert sorted(rows) == _options("variant")
+    assert sorted(rows) == [v for v in _options("variant") if v != "single_view_map"]  # 13 rows, no ablation
     assert cfg.experiment.piles >= 2
     assert "joblib" in cfg.hydra.launcher._target_.lower()
 
 
 def test_defaults_are_the_documented_ones():
     cfg = _compose()
-    assert cfg.controller._target_.endswith("MVPPolicy") and cfg.controller.gamma == 0.1
+    assert cfg.controller._target_.endswith("MVPPolicy") and cfg.controller.gamma == 0.2
     assert cfg.sensor._target_.endswith("D435Depth")
     assert cfg.task.num_objects == 20
 
@@ -78,3 +88,16 @@ def test_ray_cluster_launcher_config():
     assert launcher.ray.init.address == "auto" and launcher.ray.remote.num_cpus >= 1
     pytest.importorskip("hydra_plugins.hydra_ray_launcher.ray_launcher", reason="pip install -e .[ray]")
     assert instantiate(launcher) is not None
+
+
+def test_experiment_defaults_follow_the_authors_code_and_bad_values_are_named():
+    from mvp_tasks.experiment.pick_loop import ExperimentSettings
+
+    cfg = _compose()
+    assert (cfg.experiment.grasp_depth_m, cfg.experiment.min_quality, cfg.experiment.align_wrist) == (0.01, 0.0, True)
+    assert (cfg.arm.grasp_width_margin_m, cfg.arm.start_jitter) == (0.0, "normal")
+    assert (cfg.map.edge_cells, cfg.map.failure_sigma_m, cfg.map.failure_decay, cfg.map.failure_gain) == (1, 0.0075, 0.5, 0.5)
+    with pytest.raises(ValueError, match=r"experiment.min_grip_depth_m must be in \[0, experiment.grasp_depth_m=0.01\] m, got 0.02"):
+        ExperimentSettings(min_grip_depth_m=0.02)
+    with pytest.raises(ValueError, match="experiment.align_wrist must be true or false, got 'yes'"):
+        ExperimentSettings(align_wrist="yes")

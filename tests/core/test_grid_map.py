@@ -13,6 +13,7 @@ import pytest
 
 from mvp_tasks.interfaces import Grasp
 from mvp_tasks.mapping.grid_map import GridMap, GridSpec, axial_mean_rad, quality_entropy
+from mvp_tasks.mapping.single_frame import SingleFrameGrasps
 
 CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 
@@ -280,8 +281,9 @@ def test_grasp_candidates_are_ranked_best_first_and_skip_failures():
     ranked = [g.quality for g in grid.grasp_candidates(3)]
     assert ranked == pytest.approx([0.95, 0.75, 0.65])
     assert grid.best_grasp().quality == pytest.approx(0.95)
-    grid.add_failure((xs[15], ys[34]))
-    assert [g.quality for g in grid.grasp_candidates(10)] == pytest.approx([0.75, 0.65, 0.55, 0.95])
+    grid.add_failure((xs[15], ys[34]))  # 0.95 - 0.5; its neighbours 5 cells away lose 0.5 exp(-0.5 (5 / 1.5)^2)
+    tail = 0.5 * math.exp(-0.5 * (5 / 1.5) ** 2)
+    assert [g.quality for g in grid.grasp_candidates(10)] == pytest.approx([0.75 - tail, 0.65, 0.55 - tail, 0.45])
     with pytest.raises(ValueError, match="limit"):
         grid.grasp_candidates(0)
 
@@ -293,27 +295,41 @@ def test_best_grasp_none_until_an_inner_cell_is_seen():
     assert grid.best_grasp() is None
 
 
-def test_failure_map_blacklists_and_halves():
-    grid = GridMap(GridSpec(), edge_cells=4, failure_sigma_m=0.01, failure_decay=0.5)
-    xs, ys = grid.spec.cell_centers_m()
-    first, second = (xs[20], ys[40]), (xs[40], ys[20])
-    _observe(grid, first, 0.85, times=500)
-    _observe(grid, second, 0.75, times=500)
-    assert grid.best_grasp().center_xyz[:2] == pytest.approx(first)
-    grid.add_failure(first)
-    assert grid.failure_map[20, 40] == pytest.approx(1.0)
-    assert grid.best_grasp().center_xyz[:2] == pytest.approx(second)
+def _authors_failure_update(failures, cell, sigma_cells):
+    """The authors' add_failure_point: a one-hot cell blurred by scipy's gaussian_filter (mode
+    nearest, truncate 3), then failures = 0.5 * failures + 0.5 * blurred / max(blurred)."""
+    from scipy.ndimage import gaussian_filter
 
+    one_hot = np.zeros_like(failures)
+    one_hot[cell] = 1.0
+    blurred = gaussian_filter(one_hot, sigma_cells, mode="nearest", truncate=3)
+    return 0.5 * failures + 0.5 * blurred / blurred.max()
+
+
+def test_failure_map_is_the_authors_update_rule():
+    grid = GridMap(GridSpec(), edge_cells=4)  # failure_sigma_m 7.5 mm, decay 0.5, gain 0.5
+    xs, ys = grid.spec.cell_centers_m()
+    first, second = (xs[20] + 0.002, ys[40] - 0.001), (xs[23], ys[38])  # anywhere in a cell: its centre
+    _observe(grid, (xs[20], ys[40]), 0.85, times=500)
+    _observe(grid, (xs[40], ys[20]), 0.75, times=500)
+    assert grid.best_grasp().center_xyz[:2] == pytest.approx((xs[20], ys[40]))
+    grid.add_failure(first)
+    authors = _authors_failure_update(np.zeros((68, 68)), (20, 40), 1.5)
+    np.testing.assert_allclose(grid.failure_map, authors, atol=1e-12)
+    assert grid.failure_map[20, 40] == pytest.approx(0.5)
+    assert grid.best_grasp().center_xyz[:2] == pytest.approx((xs[40], ys[20]))
+    assert grid.best_grasp().quality == pytest.approx(0.75)  # reported after the penalty
+    assert next(grid.grasp_candidates(2), None).quality == pytest.approx(0.75)
     grid.add_failure(np.array([*second, 0.0]))
-    d2 = (xs[20] - xs[40]) ** 2 + (ys[40] - ys[20]) ** 2
-    assert grid.failure_map[20, 40] == pytest.approx(0.5 + math.exp(-0.5 * d2 / 0.01**2))
-    assert grid.failure_map[40, 20] == pytest.approx(1.0 + 0.5 * math.exp(-0.5 * d2 / 0.01**2))
-    # Two cells away (1 cm) from the second failure: the Gaussian at 1 sigma.
-    assert grid.failure_map[40, 22] == pytest.approx(math.exp(-0.5) + 0.5 * math.exp(
-        -0.5 * ((xs[40] - xs[20]) ** 2 + (ys[22] - ys[40]) ** 2) / 0.01**2))
+    authors = _authors_failure_update(authors, (23, 38), 1.5)
+    np.testing.assert_allclose(grid.failure_map, authors, atol=1e-12)
+    assert grid.failure_map[20, 40] == pytest.approx(0.25 + 0.5 * math.exp(-0.5 * (9 + 4) / 1.5**2))
+    # penalised qualities clip at 0: the cell failed at scores 0.85 - failure, never below 0
+    grid.add_failure(first), grid.add_failure(first)
+    assert grid.selection_score()[20, 40] == pytest.approx(max(0.0, 0.85 - grid.failure_map[20, 40]))
 
     grid.reset()  # a new attempt: observations go, failures stay
-    assert grid.failure_map[40, 20] == pytest.approx(1.0) and grid.observation_count.sum() == 0
+    assert grid.failure_map[23, 38] > 0 and grid.observation_count.sum() == 0
     grid.reset(keep_failures=False)  # a new pile
     np.testing.assert_array_equal(grid.failure_map, 0.0)
     grid.add_failure(first)
@@ -383,7 +399,7 @@ def test_map_config_composes_and_instantiates(path):
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
         cfg = compose(overrides=[f"+map={path.stem}"])
     grid = instantiate(cfg.map)
-    assert isinstance(grid, GridMap)
+    assert isinstance(grid, SingleFrameGrasps if path.stem == "single_frame" else GridMap)
     if path.stem == "default":
         assert grid.shape == (68, 68)
         assert (grid.spec.quality_bins, grid.spec.angle_bins, grid.spec.prior_count) == (10, 18, 1.0)

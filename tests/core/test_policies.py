@@ -18,9 +18,11 @@ from mvp_tasks.planning.baselines import FixedSpiralPolicy, NoExplorationPolicy,
 from mvp_tasks.planning.mvp import (
     DEFAULT_FOV_RAD,
     MVPPolicy,
+    cost_height_factor,
     expected_information_gain,
     exploration_cost,
     footprint_width_m,
+    reflected_information_gain,
 )
 
 CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
@@ -113,31 +115,50 @@ def test_information_gain_leaves_out_the_map_border():
             expected_information_gain(entropy, 0.01, 0.015, 0.025, border_cells=bad)
 
 
-def test_mvp_information_gain_ignores_the_map_edge_cells_unless_told():
+def test_mvp_information_gain_inside_leaves_out_the_map_edge_cells():
     grid = GridMap(GridSpec(size_m=0.05, cell_size_m=0.005), edge_cells=2)  # 10 x 10
     rng = np.random.default_rng(4)
     pts = np.column_stack([rng.uniform(-0.025, 0.025, (300, 2)), np.zeros(300)])
     grid.add_observation(pts, rng.random(300), rng.uniform(0, 3, 300), np.zeros(300))
     z, fov = 0.1, 0.2
     width = 2 * z * math.tan(0.5 * fov)
-    for ignore, border in ((True, 2), (False, 0)):
-        policy = MVPPolicy(gamma=0.0, fov_rad=fov, ignore_map_border=ignore)
-        expected = _direct_information_gain(grid.entropy(), 0.005, width / 6, width / 2, border)
-        np.testing.assert_allclose(policy.information_gain(grid, z), expected, atol=1e-12)
-    with pytest.raises(ValueError, match="MVPPolicy.ignore_map_border must be true or false, got 1"):
-        MVPPolicy(gamma=0.0, ignore_map_border=1)
+    policy = MVPPolicy(gamma=0.0, fov_rad=fov, information_border="inside")
+    expected = _direct_information_gain(grid.entropy(), 0.005, width / 6, width / 2, 2)
+    np.testing.assert_allclose(policy.information_gain(grid, z), expected, atol=1e-12)
+    with pytest.raises(ValueError, match=r"MVPPolicy.information_border must be one of \['reflect', 'inside'\], got 'x'"):
+        MVPPolicy(gamma=0.0, information_border="x")
 
 
-def test_mvp_information_gain_uses_the_footprint_at_the_camera_height():
-    grid = GridMap(GridSpec(size_m=0.05, cell_size_m=0.005), edge_cells=0)  # 10 x 10
+def _authors_blur(entropy, sigma_cells):
+    """The authors' E[I] written out: a separable Gaussian of sigma_cells, radius int(3 sigma + 0.5),
+    normalised to sum 1, over the map with a reflecting (d c b a | a b c d) border."""
+    radius = int(3 * sigma_cells + 0.5)
+    k = np.exp(-0.5 * (np.arange(-radius, radius + 1) / sigma_cells) ** 2)
+    k /= k.sum()
+    padded = np.pad(entropy, radius, mode="symmetric")
+    rows = np.array([[padded[i:i + 2 * radius + 1, j] @ k for j in range(padded.shape[1])]
+                     for i in range(entropy.shape[0])])
+    return np.array([[rows[i, j:j + 2 * radius + 1] @ k for j in range(entropy.shape[1])]
+                     for i in range(entropy.shape[0])])
+
+
+def test_mvp_information_gain_is_the_authors_reflected_blur_of_the_whole_map():
+    grid = GridMap(GridSpec(size_m=0.05, cell_size_m=0.005), edge_cells=1)  # 10 x 10
     rng = np.random.default_rng(2)
     pts = np.column_stack([rng.uniform(-0.025, 0.025, (300, 2)), np.zeros(300)])
     grid.add_observation(pts, rng.random(300), rng.uniform(0, 3, 300), np.zeros(300))
-    policy = MVPPolicy(gamma=0.0, fov_rad=0.2)
+    policy = MVPPolicy(gamma=0.0, fov_rad=0.2)  # information_border="reflect", the default
     z = 0.1
-    width = 2 * z * math.tan(0.1)  # 0.02 m: sigma = width / 6, the footprint +-2 cells
-    expected = _direct_information_gain(grid.entropy(), 0.005, width / 6, width / 2)
+    width = 2 * z * math.tan(0.1)  # 0.02 m = 4 whole cells: sigma 4 / 6 cells
+    expected = _authors_blur(grid.entropy(), 4 / 6)
     np.testing.assert_allclose(policy.information_gain(grid, z), expected, atol=1e-12)
+    rows, cols = np.array([0, 3]), np.array([9, 1, 2])
+    np.testing.assert_allclose(policy.information_gain(grid, z, rows, cols), expected[np.ix_(rows, cols)],
+                               atol=1e-12)
+    # a footprint of 3.9 cells counts 3 whole ones, as the authors' int() does
+    np.testing.assert_allclose(reflected_information_gain(grid.entropy(), 0.005, 0.0195),
+                               _authors_blur(grid.entropy(), 3 / 6), atol=1e-12)
+    np.testing.assert_array_equal(reflected_information_gain(grid.entropy(), 0.005, 0.004), grid.entropy())
     assert DEFAULT_FOV_RAD == pytest.approx(2 * math.atan(math.tan(math.radians(29)) * 4 / 3))
 
 
@@ -153,13 +174,38 @@ def test_windowed_utility_is_the_block_of_the_full_map(patch_grid):
 def test_exploration_cost_by_hand():
     xs, ys = np.array([0.0, 0.15]), np.array([0.0, 0.3])
     best = np.array([0.0, 0.0])
-    at_top = exploration_cost(xs, ys, best, 0.5, 0.5, 0.2, 0.15)
-    np.testing.assert_array_equal(at_top, 0.0)
-    at_bottom = exploration_cost(xs, ys, best, 0.2, 0.5, 0.2, 0.15)
-    np.testing.assert_allclose(at_bottom, [[0.0, 2.0], [1.0, math.sqrt(5)]])
-    halfway = exploration_cost(xs, ys, best, 0.35, 0.5, 0.2, 0.15)
-    np.testing.assert_allclose(halfway, 0.5 * at_bottom)
-    np.testing.assert_array_equal(exploration_cost(xs, ys, None, 0.2, 0.5, 0.2, 0.15), 0.0)
+    full = exploration_cost(xs, ys, best, 1.0, 0.15)
+    np.testing.assert_allclose(full, [[0.0, 2.0], [1.0, math.sqrt(5)]])
+    np.testing.assert_allclose(exploration_cost(xs, ys, best, 0.25, 0.15), 0.25 * full)
+    np.testing.assert_array_equal(exploration_cost(xs, ys, None, 1.0, 0.15), 0.0)
+
+
+@pytest.mark.parametrize("z, expected", [
+    (0.55, 0.0),            # at the start: (0.15 / 0.15 + 0.01) clips to 1
+    (0.50, 1 - (0.10 / 0.15 + 0.01)),
+    (0.45, 1 - (0.05 / 0.15 + 0.01)),
+    (0.40, 0.99),           # the ramp's foot, less the authors' 0.01
+    (0.30, 1.0), (0.25, 1.0),
+])
+def test_cost_height_factor_is_the_authors_ramp(z, expected):
+    """The authors' code: height_weight = clip((z - z2) / (z1 - z2) + 0.01, 0, 1), z1 = 0.55, z2 = 0.40,
+    and the cost is scaled by 1 - height_weight."""
+    assert cost_height_factor(z, 0.55, 0.15) == pytest.approx(expected, abs=1e-12)
+
+
+def test_mvp_cost_ramp_at_given_heights():
+    grid = GridMap(GridSpec())
+    xs, ys = grid.spec.cell_centers_m()
+    _observe_cell = np.array([[xs[20], ys[34], 0.0]] * 20)
+    grid.add_observation(_observe_cell, np.full(20, 0.9), np.zeros(20), np.full(20, 0.02))
+    policy = MVPPolicy(gamma=0.2, fov_rad=0.5)  # z_max 0.5, cost_ramp_m 0.15: full cost from 0.35 m down
+    gain_only = MVPPolicy(gamma=0.0, fov_rad=0.5)
+    best = grid.best_grasp().center_xyz[:2]
+    dist = np.hypot(xs[:, None] - best[0], ys[None, :] - best[1])
+    for z, factor in ((0.5, 0.0), (0.425, 1 - (0.075 / 0.15 + 0.01)), (0.35, 0.99), (0.25, 1.0)):
+        p = np.array([0.0, 0.0, z])
+        cost = (gain_only.utility(grid, p) - policy.utility(grid, p)) / 0.2
+        np.testing.assert_allclose(cost, dist / 0.15 * factor, atol=1e-12)
 
 
 # ------------------------------------------------------------------------------- gamma
@@ -345,7 +391,8 @@ def test_single_view_observes_once_then_stops():
         (lambda: MVPPolicy(0.1, fov_rad=3.5), r"fov_rad must be below pi, got 3.5"),
         (lambda: MVPPolicy(0.1, window_m=-0.1), r"window_m.*got -0.1"),
         (lambda: MVPPolicy(0.1, distance_scale_m=0), r"distance_scale_m.*got 0"),
-        (lambda: MVPPolicy(0.1, min_descent_share=0.0), r"min_descent_share must be in \(0, 1\]"),
+        (lambda: MVPPolicy(0.1, min_descent_share=-0.1), r"min_descent_share must be in \[0, 1\]"),
+        (lambda: MVPPolicy(0.1, cost_ramp_m=0.0), r"cost_ramp_m.*got 0"),
         (lambda: MVPPolicy(0.1, speed_mps=0.0), "speed_mps"),
         (lambda: MVPPolicy(0.1, control_period_s=-1.0), "control_period_s"),
         (lambda: NoExplorationPolicy(z_max_m=0.2, z_min_m=0.5), "z_min_m"),
@@ -380,12 +427,12 @@ def test_controller_config_composes_and_instantiates(path):
     from hydra.utils import instantiate
 
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
-        cfg = compose(overrides=[f"+controller={path.stem}"])
+        cfg = compose(config_name="config", overrides=[f"controller={path.stem}"])
     run_time = {"fov_rad": DEFAULT_FOV_RAD} if cfg.controller.get("fov_rad", 0) is None else {}
     policy = instantiate(cfg.controller, **run_time)  # fov_rad: null is filled in by the app
     assert isinstance(policy, ViewpointPolicy)
     expected = {
-        "mvp": (MVPPolicy, {"gamma": 0.1, "fov_rad": DEFAULT_FOV_RAD}),
+        "mvp": (MVPPolicy, {"gamma": 0.2, "fov_rad": DEFAULT_FOV_RAD, "cost_ramp_m": 0.15}),
         "single_view": (SingleViewPolicy, {}),
         "no_exploration": (NoExplorationPolicy, {}),
         "fixed_25": (FixedSpiralPolicy, {"n_views": 25}),

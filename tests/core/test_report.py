@@ -84,3 +84,14 @@ def test_objects_cleared_counts_deliveries_of_finished_piles():
     assert objects_cleared_pct(run) == 50.0
     run.piles.pop()  # a pile not finished is left out
     assert objects_cleared_pct(run) == 50.0
+
+
+def test_row_labels_tell_the_single_view_baseline_from_its_grid_map_ablation():
+    from mvp_tasks.experiment.report import run_label
+
+    single = {"_target_": "mvp_tasks.planning.baselines.SingleViewPolicy"}
+    paper = run_label(single, {"_target_": "mvp_tasks.mapping.single_frame.SingleFrameGrasps"})
+    ablation = run_label(single, {"_target_": "mvp_tasks.mapping.grid_map.GridMap"})
+    assert paper[0] == "Single viewpoint" and ablation[0] == "Single viewpoint, grid map"
+    assert paper[1] < ablation[1] < run_label({"_target_": "mvp_tasks.planning.baselines.NoExplorationPolicy"})[1]
+    assert run_label({"_target_": "mvp_tasks.planning.mvp.MVPPolicy", "gamma": 0.2})[0] == "MVP, gamma = 0.2"

@@ -74,14 +74,19 @@ def test_straight_reach_tracks_the_commanded_line_and_takes_three_seconds(env, a
 def test_start_is_seeded_jittered_and_restarts_the_clock(env):
     env.reset(seed=0)
     starts = []
-    for seed in (3, 3, 4):
-        arm = PandaArm(env=env, seed=seed)
+    for seed, law in ((3, "normal"), (3, "normal"), (4, "normal"), (3, "uniform")):
+        arm = PandaArm(env=env, seed=seed, start_jitter=law)
         arm.move_to_start()
         assert arm.sim_time_s == 0.0
         starts.append(arm.camera_target_xyz)
-        assert np.all(np.abs(starts[-1][:2]) <= 0.05) and starts[-1][2] == pytest.approx(0.5)
+        # the authors' N(0, 5 cm) per axis (seed 3 draws (+10.2, -12.8) cm) inside the 15 cm workspace
+        expected = np.random.default_rng(seed).normal(0.0, 0.05, 2) if law == "normal" else \
+            np.random.default_rng(seed).uniform(-0.05, 0.05, 2)
+        np.testing.assert_allclose(starts[-1], [*np.clip(expected, -0.15, 0.15), 0.5], atol=1e-9)
         assert np.linalg.norm(arm.camera_xyz - starts[-1]) < 0.002
     assert np.array_equal(starts[0], starts[1]) and not np.array_equal(starts[0], starts[2])
+    with pytest.raises(ValueError, match=r"arm.start_jitter must be one of \['normal', 'uniform'\], got 'box'"):
+        PandaArm(start_jitter="box")
 
 
 def test_a_step_it_cannot_follow_holds_still_and_says_why(env, arm):
@@ -214,3 +219,19 @@ def test_the_hydra_config_instantiates_with_the_env(env):
     env.reset(seed=1)
     arm.move_to_start()
     assert arm.camera_xyz[2] == pytest.approx(0.5, abs=0.002)
+
+
+def test_the_wrist_turns_toward_a_grasp_angle_while_reaching(env, arm):
+    """The authors' controller turns the wrist toward the best grasp's angle during the reach
+    (experiment.align_wrist): the yaw rate is the wrapped error, capped at 0.5 rad/s."""
+    env.reset(seed=0)
+    arm.move_to_start(np.array([0.0, 0.0, 0.5]))
+    start = arm.hand_yaw_rad
+    target = float(np.mod(start + 1.2, np.pi))
+    assert arm.yaw_rate_toward(target) == pytest.approx(0.5)            # capped
+    assert arm.yaw_rate_toward(target + np.pi) == pytest.approx(0.5)    # the symmetric gripper's twin
+    assert arm.yaw_rate_toward(start - 0.2) == pytest.approx(-0.2, abs=1e-6)
+    for _ in range(58):  # 5.8 s down to 0.21 m: 1.4 s capped, then the error decays as exp(-t)
+        assert arm.follow([0.0, 0.0, -0.05], arm.yaw_rate_toward(target))
+    error = np.mod(arm.hand_yaw_rad - target + np.pi / 2, np.pi) - np.pi / 2
+    assert abs(error) < 0.02

@@ -144,7 +144,7 @@ def test_judged_attempts_say_why_they_ended(tmp_path):
     root = Path(__file__).resolve().parents[2]
     with initialize_config_dir(config_dir=str(root / "conf"), version_base="1.3"):
         cfg = compose("config", overrides=["task.num_objects=3", "experiment.piles=1", "experiment.max_attempts=3",
-                                           "perception=oracle", "controller=single_view", "sensor=d435_crop",
+                                           "perception=oracle", "controller=single_view", "map=default", "sensor=d435_crop",
                                            "experiment.judge_grasps=true", f"output_dir={tmp_path}"])
     run(cfg)
     records = [r for r in read_results(tmp_path / "results.jsonl") if r["reason"] != "no_grasp"]
