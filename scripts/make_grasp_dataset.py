@@ -203,7 +203,7 @@ def main(argv: list[str] | None = None) -> dict:
     import torch
     from tqdm import tqdm
 
-    import mvp_tasks  # noqa: F401  (registers ClutterBin-v1)
+    import mvp_tasks.tasks  # noqa: F401  (registers ClutterBin-v1)
     from mvp_tasks.sensors.depth import D435Depth, IdealDepth
     from mvp_tasks.tasks import ClutterBinEnv
 

@@ -5,5 +5,5 @@ defaults:
   - override /map@_global_.map: single_frame
 
 _target_: mvp_tasks.planning.baselines.SingleViewPolicy
-z_max_m: 0.5
-z_min_m: 0.2
+z_max_m: ${arm.z_max_m}
+z_min_m: ${arm.z_min_m}

@@ -54,6 +54,10 @@ def build(cfg: DictConfig, predictor=None):
     from mvp_tasks.tasks.ground_truth import SceneGroundTruth
 
     settings = _instantiate(cfg, "experiment")
+    objects = cfg.task.get("num_objects", 1)
+    if isinstance(objects, bool) or not isinstance(objects, int) or objects < 1:
+        raise ConfigError(f"task.num_objects must be an integer >= 1 for an experiment (a pile needs an object "
+                          f"to pick), got {objects!r}")
     torch.set_num_threads(settings.torch_threads)
     sensor = _instantiate(cfg, "sensor")
     extra = {}

@@ -28,6 +28,7 @@ from mvp_tasks.experiment.metrics import summarize
 from mvp_tasks.experiment.observation import to_world
 from mvp_tasks.experiment.results import ResultsFile, read_results, write_json_atomic
 from mvp_tasks.tasks import read_wrist_frame
+from mvp_tasks.validation import check_bool, check_in_range, check_int
 
 log = logging.getLogger(__name__)
 
@@ -73,33 +74,17 @@ class ExperimentSettings:
     def __post_init__(self) -> None:
         for name in ("piles", "pile_start", "seed", "max_consecutive_failures", "max_reach_steps",
                      "grasp_candidates", "torch_threads"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise ValueError(f"experiment.{name} must be an integer, got {value!r}")
-        if self.piles < 1:
-            raise ValueError(f"experiment.piles must be >= 1, got {self.piles}")
-        if self.pile_start < 0:
-            raise ValueError(f"experiment.pile_start must be >= 0, got {self.pile_start}")
-        if self.max_attempts is not None and self.max_attempts < 1:
-            raise ValueError(f"experiment.max_attempts must be >= 1 or null (2 x objects), got {self.max_attempts}")
-        if self.max_consecutive_failures < 1:
-            raise ValueError(f"experiment.max_consecutive_failures must be >= 1, got {self.max_consecutive_failures}")
-        if not 0.0 <= self.grasp_depth_m <= 0.1:
-            raise ValueError(f"experiment.grasp_depth_m must be in [0, 0.1] m, got {self.grasp_depth_m}")
-        if not 0.0 <= self.min_quality <= 1.0:
-            raise ValueError(f"experiment.min_quality must be in [0, 1], got {self.min_quality}")
-        if self.max_reach_steps < 1:
-            raise ValueError(f"experiment.max_reach_steps must be >= 1, got {self.max_reach_steps}")
-        if self.grasp_candidates < 1:
-            raise ValueError(f"experiment.grasp_candidates must be >= 1, got {self.grasp_candidates}")
-        if not 0.0 <= self.min_grip_depth_m <= self.grasp_depth_m:
-            raise ValueError(f"experiment.min_grip_depth_m must be in [0, experiment.grasp_depth_m="
-                             f"{self.grasp_depth_m}] m, got {self.min_grip_depth_m}")
+            check_int(f"experiment.{name}", getattr(self, name), 0 if name in ("pile_start", "seed") else 1)
+        if self.max_attempts is not None and (isinstance(self.max_attempts, bool) or not isinstance(self.max_attempts, int)
+                                              or self.max_attempts < 1):
+            raise ValueError(f"experiment.max_attempts must be an integer >= 1 or null (2 x objects), "
+                             f"got {self.max_attempts!r}")
+        check_in_range("experiment.min_quality", self.min_quality, 0.0, 1.0)
+        check_in_range("experiment.grasp_depth_m", self.grasp_depth_m, 0.0, 0.1, "m")
+        check_in_range("experiment.min_grip_depth_m (at most experiment.grasp_depth_m)", self.min_grip_depth_m,
+                       0.0, self.grasp_depth_m, "m")
         for name in ("align_wrist", "attempt_unexecutable", "judge_grasps", "record_video"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"experiment.{name} must be true or false, got {getattr(self, name)!r}")
-        if self.torch_threads < 1:
-            raise ValueError(f"experiment.torch_threads must be >= 1, got {self.torch_threads}")
+            check_bool(f"experiment.{name}", getattr(self, name))
 
     @property
     def pile_indices(self) -> range:

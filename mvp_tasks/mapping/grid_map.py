@@ -17,13 +17,13 @@ lower corner. numpy only: no simulator import.
 from __future__ import annotations
 
 import math
-import numbers
 from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
 
 from mvp_tasks.interfaces import Grasp
+from mvp_tasks.validation import check_choice, check_fraction, check_int, check_nonnegative, check_positive
 
 #: How ``GridMap.best_grasp`` ranks cells (see ``GridMap``).
 SELECTIONS = ("observed", "prior")
@@ -35,26 +35,6 @@ __all__ = [
     "axial_mean_rad",
     "quality_entropy",
 ]
-
-
-def _require_int(name: str, value, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
-def _require_nonnegative(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (math.isfinite(value) and value >= 0):
-        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
-    return float(value)
-
-
-def _require_positive(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (
-        math.isfinite(value) and value > 0
-    ):
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    return float(value)
 
 
 @dataclass(frozen=True)
@@ -82,8 +62,8 @@ class GridSpec:
         if len(center) != 2 or not all(math.isfinite(v) for v in center):
             raise ValueError(f"GridSpec.center_xy must be 2 finite numbers, got {self.center_xy!r}")
         object.__setattr__(self, "center_xy", center)
-        size = _require_positive("GridSpec.size_m", self.size_m)
-        cell = _require_positive("GridSpec.cell_size_m", self.cell_size_m)
+        size = check_positive("GridSpec.size_m", self.size_m)
+        cell = check_positive("GridSpec.cell_size_m", self.cell_size_m)
         ratio = size / cell
         if round(ratio) < 1 or abs(ratio - round(ratio)) > 1e-6:
             raise ValueError(
@@ -92,9 +72,9 @@ class GridSpec:
             )
         object.__setattr__(self, "size_m", size)
         object.__setattr__(self, "cell_size_m", cell)
-        object.__setattr__(self, "quality_bins", _require_int("GridSpec.quality_bins", self.quality_bins, 1))
-        object.__setattr__(self, "angle_bins", _require_int("GridSpec.angle_bins", self.angle_bins, 1))
-        object.__setattr__(self, "prior_count", _require_nonnegative("GridSpec.prior_count", self.prior_count))
+        object.__setattr__(self, "quality_bins", check_int("GridSpec.quality_bins", self.quality_bins, 1))
+        object.__setattr__(self, "angle_bins", check_int("GridSpec.angle_bins", self.angle_bins, 1))
+        object.__setattr__(self, "prior_count", check_nonnegative("GridSpec.prior_count", self.prior_count))
 
     @property
     def cells(self) -> int:
@@ -209,24 +189,18 @@ class GridMap:
             raise TypeError(f"GridMap.spec must be a GridSpec, got {type(spec).__name__}")
         self.spec = spec
         n = spec.cells
-        self.edge_cells = _require_int("GridMap.edge_cells", edge_cells, 0)
+        self.edge_cells = check_int("GridMap.edge_cells", edge_cells, 0)
         if 2 * self.edge_cells >= n:
             raise ValueError(
                 f"GridMap.edge_cells must leave cells to pick from: need 2 * edge_cells < {n}, "
                 f"got edge_cells={edge_cells!r}"
             )
-        self.failure_sigma_m = _require_positive("GridMap.failure_sigma_m", failure_sigma_m)
-        if isinstance(failure_decay, bool) or not isinstance(failure_decay, numbers.Real) or not (
-            0.0 <= failure_decay <= 1.0
-        ):
-            raise ValueError(f"GridMap.failure_decay must be in [0, 1], got {failure_decay!r}")
-        self.failure_decay = float(failure_decay)
-        self.failure_gain = _require_nonnegative("GridMap.failure_gain", failure_gain)
-        if selection not in SELECTIONS:
-            raise ValueError(f"GridMap.selection must be one of {SELECTIONS}, got {selection!r}")
-        self.selection = selection
-        self.min_observations = _require_int("GridMap.min_observations", min_observations, 1)
-        self.min_width_m = _require_nonnegative("GridMap.min_width_m", min_width_m)
+        self.failure_sigma_m = check_positive("GridMap.failure_sigma_m", failure_sigma_m)
+        self.failure_decay = check_fraction("GridMap.failure_decay", failure_decay, low_open=False)
+        self.failure_gain = check_nonnegative("GridMap.failure_gain", failure_gain)
+        self.selection = check_choice("GridMap.selection", selection, SELECTIONS)
+        self.min_observations = check_int("GridMap.min_observations", min_observations, 1)
+        self.min_width_m = check_nonnegative("GridMap.min_width_m", min_width_m)
 
         nq, na = spec.quality_bins, spec.angle_bins
         # Observed counts only (the prior is added when read). One extra "trash" cell at flat
@@ -550,7 +524,7 @@ class GridMap:
         """Up to ``limit`` grasps of the pickable cells, best ``selection_score`` first, each made
         only when the iteration reaches it (a caller that stops at the first usable one pays for
         no more)."""
-        limit = _require_int("GridMap.grasp_candidates: limit", limit, 1)
+        limit = check_int("GridMap.grasp_candidates: limit", limit, 1)
         score = self._cached("score", self._selection_score).reshape(-1)
         pickable = int(np.count_nonzero(np.isfinite(score)))
         if pickable == 0:

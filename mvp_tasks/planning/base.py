@@ -12,6 +12,8 @@ import numbers
 
 import numpy as np
 
+from mvp_tasks.validation import check_fraction, check_positive
+
 __all__ = [
     "ObservesEveryStep",
     "as_xyz",
@@ -20,25 +22,6 @@ __all__ = [
     "check_positive",
     "descending_velocity",
 ]
-
-
-def check_positive(name: str, value) -> float:
-    """``value`` as a float if finite and > 0, else ValueError naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (
-        math.isfinite(value) and value > 0
-    ):
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    return float(value)
-
-
-def check_fraction(name: str, value, low_open: bool = True) -> float:
-    """``value`` as a float in (0, 1] (or [0, 1] with ``low_open=False``), else ValueError."""
-    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
-    ok = ok and (0.0 < value <= 1.0 if low_open else 0.0 <= value <= 1.0)
-    if not ok:
-        interval = "(0, 1]" if low_open else "[0, 1]"
-        raise ValueError(f"{name} must be in {interval}, got {value!r}")
-    return float(value)
 
 
 def check_heights(owner: str, z_max_m, z_min_m) -> tuple[float, float]:

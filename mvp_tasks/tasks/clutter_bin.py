@@ -313,7 +313,16 @@ class ClutterBinEnv(BaseEnv):
         return np.stack([a.pose.raw_pose[0].cpu().numpy() for a in self.objects]) if self.objects else np.zeros((0, 7))
 
     def evaluate(self):
-        return {}
+        """ManiSkill's success / fail flags, (num_envs,) bool tensors: success when no object is
+        left in the pick bin, fail when an object lies outside both bins (it escaped); with the
+        counts behind them."""
+        in_bin, delivered = self.count_objects_in_bin(), self.count_objects_in_drop_bin()
+        escaped = len(self.objects) - in_bin - delivered
+        flags = {"success": in_bin == 0, "fail": escaped > 0}
+        out = {k: torch.full((self.num_envs,), v, dtype=torch.bool, device=self.device) for k, v in flags.items()}
+        out.update({k: torch.full((self.num_envs,), v, dtype=torch.int32, device=self.device)
+                    for k, v in (("objects_in_bin", in_bin), ("objects_delivered", delivered), ("objects_escaped", escaped))})
+        return out
 
     def _get_obs_extra(self, info: dict):
         return {}

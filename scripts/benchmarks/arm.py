@@ -17,7 +17,7 @@ import gymnasium as gym
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-import mvp_tasks  # noqa: F401
+import mvp_tasks.tasks  # noqa: F401  (registers ClutterBin-v1)
 from mvp_tasks.arm.panda import PandaArm
 from mvp_tasks.interfaces import Grasp
 from mvp_tasks.sensors.depth import IdealDepth

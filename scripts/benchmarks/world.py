@@ -5,7 +5,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-import mvp_tasks  # noqa: F401
+import mvp_tasks.tasks  # noqa: F401  (registers ClutterBin-v1)
 from mvp_tasks.sensors.depth import D435Depth
 from mvp_tasks.tasks import read_wrist_frame
 

@@ -97,7 +97,33 @@ def test_experiment_defaults_follow_the_authors_code_and_bad_values_are_named():
     assert (cfg.experiment.grasp_depth_m, cfg.experiment.min_quality, cfg.experiment.align_wrist) == (0.01, 0.0, True)
     assert (cfg.arm.grasp_width_margin_m, cfg.arm.start_jitter) == (0.0, "normal")
     assert (cfg.map.edge_cells, cfg.map.failure_sigma_m, cfg.map.failure_decay, cfg.map.failure_gain) == (1, 0.0075, 0.5, 0.5)
-    with pytest.raises(ValueError, match=r"experiment.min_grip_depth_m must be in \[0, experiment.grasp_depth_m=0.01\] m, got 0.02"):
+    with pytest.raises(ValueError, match=r"experiment.min_grip_depth_m \(at most experiment.grasp_depth_m\) must be a number in \[0, 0.01\] m, got 0.02"):
         ExperimentSettings(min_grip_depth_m=0.02)
     with pytest.raises(ValueError, match="experiment.align_wrist must be true or false, got 'yes'"):
         ExperimentSettings(align_wrist="yes")
+
+
+@pytest.mark.parametrize("override, message", [
+    ("task.num_objects=0", r"task.num_objects must be an integer >= 1 for an experiment .*got 0"),
+    ("experiment.piles=abc", r"experiment: experiment.piles must be an integer >= 1, got 'abc'"),
+    ("experiment.max_attempts=x", r"experiment.max_attempts must be an integer >= 1 or null .*got 'x'"),
+])
+def test_bad_experiment_values_are_refused_before_the_simulator_starts(override, message):
+    from mvp_tasks.experiment.app import ConfigError, build
+
+    with pytest.raises(ConfigError, match=message):
+        build(_compose([override]))
+
+
+def test_heights_and_speed_have_one_source_the_arm():
+    def shared(cfg):
+        c = cfg.controller
+        return (c.z_max_m, c.z_min_m, c.get("speed_mps", cfg.arm.speed_mps), c.get("control_period_s", cfg.arm.control_period_s))
+
+    for controller in ("mvp", "single_view", "no_exploration", "fixed_25", "fixed_50"):
+        cfg = _compose([f"controller={controller}"])
+        assert shared(cfg) == (cfg.arm.z_max_m, cfg.arm.z_min_m, cfg.arm.speed_mps, cfg.arm.control_period_s) \
+            == (0.5, 0.2, 0.1, 0.1)
+        moved = _compose([f"controller={controller}", "arm.z_max_m=0.45", "arm.z_min_m=0.25", "arm.speed_mps=0.2",
+                          "arm.control_period_s=0.05"])
+        assert shared(moved) == (0.45, 0.25, 0.2, 0.05)

@@ -10,7 +10,7 @@ import numpy as np
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
-import mvp_tasks  # noqa: F401  (registers ClutterBin-v1)
+import mvp_tasks.tasks  # noqa: F401  (registers ClutterBin-v1)
 from mvp_tasks.arm.panda import PandaArm
 from mvp_tasks.perception.preprocessing import centre_crop
 from mvp_tasks.sensors.depth import IdealDepth

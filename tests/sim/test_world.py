@@ -10,7 +10,7 @@ import pytest
 import trimesh
 from scipy.spatial.transform import Rotation
 
-import mvp_tasks  # noqa: F401  (registers ClutterBin-v1)
+import mvp_tasks.tasks  # noqa: F401  (registers ClutterBin-v1)
 from mvp_tasks.objects.mesh_dir import BadMeshError, MeshDirObjectSet
 from mvp_tasks.objects.model import ObjectModel
 from mvp_tasks.sensors.camera import fov_from_intrinsics
@@ -46,6 +46,9 @@ def test_default_pile_stays_in_the_bin(pile_env, seed):
     assert sum(m.category == "adversarial" for m in base.object_models) == 10
     assert base.count_objects_in_bin() >= 19, base.pile_report
     assert base.count_objects_in_drop_bin() == 0
+    flags = base.evaluate()  # ManiSkill's success / fail, as PickClutterYCB reports them
+    assert not bool(flags["success"][0]) and bool(flags["fail"][0]) == (int(flags["objects_escaped"][0]) > 0)
+    assert int(flags["objects_in_bin"][0]) + int(flags["objects_escaped"][0]) == 20
 
 
 @pytest.fixture(scope="module")
