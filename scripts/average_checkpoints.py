@@ -1,4 +1,4 @@
-"""Average a training run's epoch checkpoints into one (SWA: mvp_tasks.perception.averaging).
+"""Average a training run's epoch checkpoints into one (SWA: mvp_tasks.perception.train.averaging).
 
     python scripts/average_checkpoints.py --run-dir data/train_v11 --epochs 150-220 \\
         --output mvp_tasks/perception/weights/resunet_clutter.pt
@@ -21,9 +21,9 @@ from pathlib import Path
 
 import torch
 
-from mvp_tasks.perception.averaging import average_checkpoints
-from mvp_tasks.perception.dataset import GraspShardDataset, list_shards
-from mvp_tasks.perception.training import card_validation_split, held_out_metrics
+from mvp_tasks.perception.train.averaging import average_checkpoints
+from mvp_tasks.perception.train.dataset import GraspShardDataset, list_shards
+from mvp_tasks.perception.train.training import card_validation_split, held_out_metrics
 from mvp_tasks.perception.weights import card_path, read_card, save_weights
 
 

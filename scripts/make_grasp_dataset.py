@@ -4,7 +4,7 @@
         --views-per-pile 20 --seed 0      # 4800 images, ~7 min on one core, 1.2 GB
 
 For each pile (``env.reset(seed=first_pile_seed + i)``) the collision-free top-down antipodal
-grasps are found once from the settled object meshes (:mod:`mvp_tasks.perception.labels`);
+grasps are found once from the settled object meshes (:mod:`mvp_tasks.perception.train.labels`);
 then the wrist camera is moved by IK to ``--views-per-pile`` random viewpoints (height
 uniform in [z_min, z_max], optical centre anywhere over the bin, random yaw, looking straight
 down), the depth is rendered through the sensor model, the centre 300 x 300 crop (GG-CNN's
@@ -12,7 +12,7 @@ pre-processing crop, no resize) is kept, and every grasp whose centre lands in t
 is not occluded is projected into it in GG-CNN's conventions (see the labels module).
 
 Output, in ``--out``: one compressed shard per ``--shard-size`` piles, ``shard_NNNNN.npz``, in
-the format of :mod:`mvp_tasks.perception.dataset` (``depth_m``, ``grasps``,
+the format of :mod:`mvp_tasks.perception.train.dataset` (``depth_m``, ``grasps``,
 ``metadata_json``) plus ``pile_seed`` (N,) int64 and ``camera_height_m`` (N,) float32 per
 image; each shard is written to a temporary name and renamed when complete. ``meta.json``
 holds the recipe, counts and timings. The same arguments give the same arrays.
@@ -32,8 +32,8 @@ from pathlib import Path
 import numpy as np
 
 from mvp_tasks.arm.kinematics import rotation_z
-from mvp_tasks.perception.dataset import SHARD_FORMAT, GraspShard
-from mvp_tasks.perception.labels import BinSpec, LabelConfig, label_pile, project_grasps, visible
+from mvp_tasks.perception.train.dataset import SHARD_FORMAT, GraspShard
+from mvp_tasks.perception.train.labels import BinSpec, LabelConfig, label_pile, project_grasps, visible
 from mvp_tasks.perception.preprocessing import centre_crop
 
 CROP_SIZE = 300
@@ -175,7 +175,7 @@ def render_pile(env, pile_seed: int, args, config: LabelConfig, bin_spec: BinSpe
 
 def write_shard_atomic(path: Path, depth_m: np.ndarray, grasps: np.ndarray, pile_seed: np.ndarray,
                        camera_height_m: np.ndarray, metadata: dict) -> None:
-    """A shard in :mod:`mvp_tasks.perception.dataset`'s format plus the per-image arrays
+    """A shard in :mod:`mvp_tasks.perception.train.dataset`'s format plus the per-image arrays
     ``pile_seed`` and ``camera_height_m``, written under a temporary name then renamed."""
     shard = GraspShard(depth_m.astype(np.float32), grasps.astype(np.float32).reshape(-1, 6), metadata)
     tmp = path.with_name(f"{path.name}.tmp{os.getpid()}")  # not *.npz: readers never see it
@@ -273,8 +273,8 @@ def write_preview(shard_path: Path, png_path: Path, images: int = 3) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from mvp_tasks.perception.dataset import read_shard
-    from mvp_tasks.perception.targets import GraspRect, draw_targets
+    from mvp_tasks.perception.train.dataset import read_shard
+    from mvp_tasks.perception.train.targets import GraspRect, draw_targets
 
     shard = read_shard(shard_path)
     counts = np.bincount(shard.grasps[:, 0].astype(int), minlength=shard.num_images)

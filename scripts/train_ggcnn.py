@@ -16,7 +16,7 @@ import logging
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from mvp_tasks.perception.training import TrainConfig, train
+from mvp_tasks.perception.train.training import TrainConfig, train
 
 log = logging.getLogger("train_ggcnn")
 

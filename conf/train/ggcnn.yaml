@@ -1,5 +1,5 @@
 # scripts/train_ggcnn.py: GG-CNN on a folder of grasp shards (scripts/make_grasp_dataset.py).
-# Schema: mvp_tasks.perception.training.TrainConfig. Default cost: 20 epochs x 100 batches
+# Schema: mvp_tasks.perception.train.training.TrainConfig. Default cost: 20 epochs x 100 batches
 # x 8 images = 16k training images, about 40 s per epoch for resunet (50 s for ggcnn2) on 2 CPU cores.
 #   python scripts/train_ggcnn.py data_dir=data/grasps output=mvp_tasks/perception/weights/resunet_clutter.pt
 data_dir: ???                 # folder of *.npz shards; validation holds out whole shards (scenes)

@@ -1,7 +1,7 @@
 """Judging an executed grasp against the scene's ground truth. numpy only.
 
 ``wall_margin_m``: how far a grasp centre lies from the nearest inner wall of the bin.
-``match_ground_truth``: the ground-truth grasp (``perception.labels.WorldGrasps``) that an
+``match_ground_truth``: the ground-truth grasp (``perception.train.labels.WorldGrasps``) that an
 executed grasp matches, if any: its centre within ``max_offset_m`` horizontally, its finger
 axis within ``max_angle_deg`` (mod 180 deg), and the fingers opened at least as wide as the
 ground-truth grasp's contacts are apart.
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mvp_tasks.perception.labels import WorldGrasps
+from mvp_tasks.perception.train.labels import WorldGrasps
 
 
 def wall_margin_m(xy, bin_half_m: float, bin_center_xy=(0.0, 0.0)) -> float:

@@ -5,8 +5,8 @@ grasp maps that the ground-truth grasps of the current pile draw, as GG-CNN's tr
 are drawn (Morrison et al., RSS 2018, Sec. IV-B): each visible ground-truth grasp fills the centre
 third of its rectangle with quality 1, its angle and its width; every other pixel has quality 0.
 The grasps come from ``tasks.ground_truth.SceneGroundTruth`` (the antipodal labels of
-``perception.labels``), projected into the camera at its current pose, and only those whose
-centre the depth image sees (occlusion respected, ``perception.labels.visible``) are drawn.
+``perception.train.labels``), projected into the camera at its current pose, and only those whose
+centre the depth image sees (occlusion respected, ``perception.train.labels.visible``) are drawn.
 Every controller runs with it unchanged; its success rate is the execution ceiling of the world.
 """
 
@@ -15,9 +15,9 @@ from __future__ import annotations
 import numpy as np
 
 from mvp_tasks.perception.ggcnn import GraspPrediction
-from mvp_tasks.perception.labels import project_grasps, visible
+from mvp_tasks.perception.train.labels import project_grasps, visible
 from mvp_tasks.perception.preprocessing import centre_crop, invalid_mask
-from mvp_tasks.perception.targets import GraspRect, rect_mask
+from mvp_tasks.perception.train.targets import GraspRect, rect_mask
 
 
 class OracleGraspPredictor:

@@ -2,7 +2,7 @@
 
 ``SceneGroundTruth(env)`` reads the objects' poses and convex parts from a ClutterBin-v1 env
 and computes, once per state of the pile, the collision-free antipodal grasps that
-``perception.labels.label_pile`` draws training labels from (the same rules: friction cone,
+``perception.train.labels.label_pile`` draws training labels from (the same rules: friction cone,
 opening, finger, neighbour and wall clearance). The perfect-perception detector
 (``perception.oracle``) and the per-attempt judge of the pick loop both read it. The pile's
 state is its objects' poses: any object that moved more than ``move_tolerance_m`` (or turned
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mvp_tasks.perception.labels import (
+from mvp_tasks.perception.train.labels import (
     BinSpec,
     LabelConfig,
     Solid,

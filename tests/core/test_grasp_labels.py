@@ -1,4 +1,4 @@
-"""Grasp labels from geometry (mvp_tasks.perception.labels) on hand-made scenes: no simulator."""
+"""Grasp labels from geometry (mvp_tasks.perception.train.labels) on hand-made scenes: no simulator."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from mvp_tasks.perception.labels import (
+from mvp_tasks.perception.train.labels import (
     BinSpec,
     ImageGrasps,
     LabelConfig,
@@ -18,7 +18,7 @@ from mvp_tasks.perception.labels import (
     ray_exit,
     visible,
 )
-from mvp_tasks.perception.targets import finger_axis
+from mvp_tasks.perception.train.targets import finger_axis
 
 BIN = BinSpec(inner_m=0.30, wall_height_m=0.08)
 

@@ -7,7 +7,7 @@ import pytest
 
 from mvp_tasks.experiment.judge import match_ground_truth, wall_margin_m
 from mvp_tasks.experiment.metrics import diagnose
-from mvp_tasks.perception.labels import WorldGrasps
+from mvp_tasks.perception.train.labels import WorldGrasps
 
 
 def _truth(centres, angles_deg, widths):

@@ -7,7 +7,7 @@ import pytest
 
 torch = pytest.importorskip("torch")
 
-from mvp_tasks.perception.averaging import (  # noqa: E402
+from mvp_tasks.perception.train.averaging import (  # noqa: E402
     average_checkpoints,
     average_state_dicts,
     reestimate_batch_norm,

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from mvp_tasks.perception.dataset import (
+from mvp_tasks.perception.train.dataset import (
     GraspShard,
     GraspShardDataset,
     dihedral_transform,
@@ -16,7 +16,7 @@ from mvp_tasks.perception.dataset import (
     write_shard,
 )
 from mvp_tasks.perception.preprocessing import inpaint_depth, normalise_depth
-from mvp_tasks.perception.targets import draw_targets
+from mvp_tasks.perception.train.targets import draw_targets
 
 META = {"seed": 7, "recipe": {"generator": "unit-test", "objects": 3}}
 

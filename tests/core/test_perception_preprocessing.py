@@ -117,7 +117,7 @@ def test_postprocess_angle_width_quality():
 def test_postprocess_keeps_the_ranking_of_peaks_over_one():
     """A linear quality head overshoots 1; clipping there would make the two peaks tie and
     the peak search would take the first in raster order (the lower one here)."""
-    from mvp_tasks.perception.targets import detect_grasps
+    from mvp_tasks.perception.train.targets import detect_grasps
 
     rows, cols = np.mgrid[0:100, 0:100]
     bump = lambda r, c, h: h * np.exp(-((rows - r) ** 2 + (cols - c) ** 2) / (2 * 6.0 ** 2))  # noqa: E731

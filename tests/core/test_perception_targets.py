@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from mvp_tasks.perception.targets import (
+from mvp_tasks.perception.train.targets import (
     GRASP_OUTCOMES,
     GraspRect,
     angle_difference_rad,

@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mvp_tasks.perception.dataset import write_shard
+from mvp_tasks.perception.train.dataset import write_shard
 from mvp_tasks.perception.networks import build_network
-from mvp_tasks.perception.training import TrainConfig, hidden_layers, scale_to_data
+from mvp_tasks.perception.train.training import TrainConfig, hidden_layers, scale_to_data
 
 REPO = Path(__file__).resolve().parents[2]
 SIZE = 96  # a multiple of 12, small so the test takes seconds
@@ -187,7 +187,7 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
 
 
 def test_validation_split_holds_a_test_set_back_from_model_selection():
-    from mvp_tasks.perception.training import validation_split
+    from mvp_tasks.perception.train.training import validation_split
 
     val, test = validation_split(10, 4, np.random.default_rng(0))
     assert len(val) == 4 and len(test) == 6 and not set(val) & set(test)
@@ -199,7 +199,7 @@ def test_validation_split_holds_a_test_set_back_from_model_selection():
 
 
 def test_cosine_learning_rate_decays_from_lr_to_one_percent():
-    from mvp_tasks.perception.training import learning_rate
+    from mvp_tasks.perception.train.training import learning_rate
 
     cosine = TrainConfig(data_dir="d", output="o.pt", run_dir="r", lr=0.002, lr_schedule="cosine")
     assert learning_rate(cosine, 0, 100) == pytest.approx(0.002)
@@ -230,7 +230,7 @@ def test_training_is_reproducible_from_its_seed(tmp_path):
 
 def test_init_from_goes_on_from_the_checkpoint_and_keeps_held_out_shards_held_out(tmp_path):
     torch = pytest.importorskip("torch")
-    from mvp_tasks.perception.dataset import list_shards, split_shards
+    from mvp_tasks.perception.train.dataset import list_shards, split_shards
 
     data = tmp_path / "shards"
     _write_shards(data)
@@ -262,7 +262,7 @@ def test_init_from_goes_on_from_the_checkpoint_and_keeps_held_out_shards_held_ou
 
 def test_sigmoid_quality_is_trained_by_log_loss_and_starts_at_the_base_rate():
     torch = pytest.importorskip("torch")
-    from mvp_tasks.perception.training import init_quality_prior, loss_terms
+    from mvp_tasks.perception.train.training import init_quality_prior, loss_terms
 
     g = torch.Generator().manual_seed(0)
     target = torch.zeros(2, 4, 8, 8)
@@ -289,7 +289,7 @@ def test_sigmoid_quality_is_trained_by_log_loss_and_starts_at_the_base_rate():
 
 
 def test_check_continuation_names_a_network_mismatch():
-    from mvp_tasks.perception.training import check_continuation
+    from mvp_tasks.perception.train.training import check_continuation
     from mvp_tasks.perception.weights import WeightCard
 
     config = TrainConfig(data_dir="d", output="o.pt", run_dir="r", network="ggcnn", init_from="p.pt")

@@ -12,7 +12,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))
 import make_grasp_dataset  # noqa: E402
 
-from mvp_tasks.perception.dataset import GraspShardDataset, list_shards, read_shard  # noqa: E402
+from mvp_tasks.perception.train.dataset import GraspShardDataset, list_shards, read_shard  # noqa: E402
 
 ARGS = ["--piles", "1", "--views-per-pile", "2", "--num-objects", "3", "--seed", "0",
         "--first-pile-seed", "5", "--no-progress"]

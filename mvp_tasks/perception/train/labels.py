@@ -22,7 +22,7 @@ casts and height maps through the parts' half-space form ``n . p <= d``. The alg
    keep the most antipodal pair.
 
 Image labels (:func:`project_grasps`) follow GG-CNN's conventions, as in
-:mod:`mvp_tasks.perception.targets`: pixel (row, col); the angle phi in [0, pi) is the
+:mod:`mvp_tasks.perception.train.targets`: pixel (row, col); the angle phi in [0, pi) is the
 direction of the finger (closing) axis measured from +col towards -row (counter-clockwise as
 the image is displayed), i.e. phi = atan2(-(row2 - row1), col2 - col1) for the projections
 (row1, col1), (row2, col2) of the two fingers' sides; ``width_px`` is the opening and

@@ -8,7 +8,7 @@ A shard is one compressed ``.npz`` (``numpy.savez_compressed``) holding
   inpainting left to the loader, so the raw holes are kept;
 - ``grasps``: (M, 6) float32 rows [image_index, center_row, center_col, angle_rad,
   width_px, length_px] in those S x S pixels, in the conventions of
-  :mod:`~mvp_tasks.perception.targets` (angle of the finger axis from +col towards -row,
+  :mod:`~mvp_tasks.perception.train.targets` (angle of the finger axis from +col towards -row,
   [0, pi); width = opening along the finger axis; length = jaw size);
 - ``metadata_json``: a JSON object (a 0-d string array) with at least ``seed`` and
   ``recipe`` (how the data were made), and anything else the generator wants to keep
@@ -35,7 +35,7 @@ from mvp_tasks.perception.preprocessing import (
     invalid_mask,
     normalise_depth,
 )
-from mvp_tasks.perception.targets import GraspRect, draw_targets
+from mvp_tasks.perception.train.targets import GraspRect, draw_targets
 
 SHARD_FORMAT = "mvp_tasks.grasp-shard/1"
 GRASP_ROW = ("image_index", "center_row", "center_col", "angle_rad", "width_px", "length_px")
@@ -151,7 +151,7 @@ class GraspShardDataset(Dataset):
     """(input (1, S, S), targets (4, S, S)) float32 tensors from a list of shards.
 
     Input: the shard depth inpainted and normalised exactly as at inference; targets:
-    :func:`~mvp_tasks.perception.targets.draw_targets` (Q, cos 2phi, sin 2phi, width/150).
+    :func:`~mvp_tasks.perception.train.targets.draw_targets` (Q, cos 2phi, sin 2phi, width/150).
     With ``augment`` each sample gets one of the 8 exact rotations/flips, drawn from
     (seed, epoch, index) so runs are reproducible; call :meth:`set_epoch` each epoch.
     All shards are held in memory (0.36 MB per 300 x 300 image).

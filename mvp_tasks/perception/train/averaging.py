@@ -18,7 +18,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from mvp_tasks.perception.dataset import GraspShardDataset
+from mvp_tasks.perception.train.dataset import GraspShardDataset
 from mvp_tasks.perception.weights import WeightCard, load_weights
 
 

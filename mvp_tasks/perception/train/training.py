@@ -21,7 +21,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from mvp_tasks.perception.dataset import GraspShardDataset, list_shards, split_shards
+from mvp_tasks.perception.train.dataset import GraspShardDataset, list_shards, split_shards
 from mvp_tasks.perception.networks import (
     NETWORKS,
     OUTPUT_CHANNELS,
@@ -30,7 +30,7 @@ from mvp_tasks.perception.networks import (
 )
 from mvp_tasks.perception.preprocessing import invalid_mask, postprocess
 from mvp_tasks.perception.runtime import autocast, check_precision, retain_freed_memory
-from mvp_tasks.perception.targets import (
+from mvp_tasks.perception.train.targets import (
     GRASP_OUTCOMES,
     GraspRect,
     classify_grasp,
@@ -300,7 +300,7 @@ def miss_breakdown(net: torch.nn.Module | None, data: GraspShardDataset, indices
     ``net=None`` scores the target maps instead, see :func:`_forward_batches`).
 
     Returns ``loss`` (:func:`evaluate`'s), ``outcomes``
-    (:data:`~mvp_tasks.perception.targets.GRASP_OUTCOMES` -> count; ``no_grasp`` for images
+    (:data:`~mvp_tasks.perception.train.targets.GRASP_OUTCOMES` -> count; ``no_grasp`` for images
     with no peak over the threshold), ``top_k_accuracy`` (some of the best ``num_peaks``
     grasps matches), ``iou_accuracy_label_jaw`` (the top grasp scored with the labels' jaw,
     ``grasp_matches(..., jaw="label")``), ``iou_accuracy_gripper_jaw`` (the top grasp drawn
