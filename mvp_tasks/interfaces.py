@@ -6,6 +6,8 @@ every consumer of these types.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
@@ -66,10 +68,10 @@ class GraspPredictor(Protocol):
     """A pixelwise grasp detector (GG-CNN or a user's own)."""
 
     def predict(self, depth_m: np.ndarray, K: np.ndarray) -> GraspMaps:
-        """Grasp maps for ``depth_m`` (metres, NaN where invalid): either the size of
-        ``depth_m``, or on a detector's own grid with a ``crop`` attribute (a
-        ``CropTransform``) plus ``depth_m`` and ``valid`` arrays on that grid, as GG-CNN's
-        ``GraspPrediction`` does; ``experiment.observation.to_world`` takes both."""
+        """Grasp maps for ``depth_m`` (metres, NaN where invalid): either ``GraspMaps`` the size
+        of ``depth_m``, or a ``perception.ggcnn.GraspPrediction`` on the detector's own crop grid
+        (its ``crop``, ``depth_m`` and ``valid``), as GG-CNN and the oracle give;
+        ``experiment.observation.to_world`` takes both."""
         ...
 
 
@@ -79,8 +81,8 @@ class ViewpointPolicy(Protocol):
 
     The pick loop calls ``reset(start_xyz)`` once per attempt, then at every control step
     (10 Hz): ``wants_observation(camera_xyz)`` (if True it renders a frame, predicts and adds it
-    to the grid map) and ``command(grid, camera_xyz)``; it stops reaching when ``command``
-    returns None and executes ``grid.best_grasp()``. Positions are camera positions in the world
+    to the grasp map) and ``command(grid, camera_xyz)``; it stops reaching when ``command``
+    returns None and executes the first of ``grid.grasp_candidates(...)`` the hand can execute. Positions are camera positions in the world
     frame (z up, metres above the bin floor).
     """
 
@@ -99,4 +101,48 @@ class ViewpointPolicy(Protocol):
     @property
     def viewpoints(self) -> int:
         """How many times ``wants_observation`` returned True since ``reset``."""
+        ...
+
+
+@runtime_checkable
+class GraspMap(Protocol):
+    """Where the pick loop keeps a reach's observations and gets its grasps from: the grid map
+    (``mapping.grid_map.GridMap``) or the single-view baseline's best pixels
+    (``mapping.single_frame.SingleFrameGrasps``). ``spec`` is a ``mapping.grid_map.GridSpec``."""
+
+    spec: object
+    edge_cells: int
+
+    def reset(self, keep_failures: bool = True) -> None:
+        """Forget the observations (a new attempt); the failures too unless ``keep_failures``."""
+        ...
+
+    def add_observation(self, points_xyz: np.ndarray, quality: np.ndarray, angle_rad: np.ndarray,
+                        width_m: np.ndarray) -> int:
+        """Add one frame's world points (N, 3) and their grasps; returns how many were ignored."""
+        ...
+
+    def add_failure(self, xy) -> None:
+        """A grasp at world ``xy`` failed."""
+        ...
+
+    def grasp_candidates(self, limit: int) -> Iterator[Grasp]:
+        """Up to ``limit`` grasps, best first, made lazily."""
+        ...
+
+    def best_grasp(self) -> Grasp | None:
+        """The first of ``grasp_candidates``, None if there is none."""
+        ...
+
+    def mean_height(self) -> np.ndarray:
+        """(J, K) observed surface height per cell of ``spec``, NaN where unseen."""
+        ...
+
+    def entropy(self) -> np.ndarray:
+        """(J, K) quality entropy per cell (nats)."""
+        ...
+
+    @property
+    def observation_count(self) -> np.ndarray:
+        """(J, K) observations per cell."""
         ...

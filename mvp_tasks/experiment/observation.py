@@ -13,7 +13,7 @@ from functools import lru_cache
 import numpy as np
 
 from mvp_tasks.interfaces import GraspMaps
-from mvp_tasks.perception.ggcnn import width_px_to_m
+from mvp_tasks.perception.ggcnn import GraspPrediction, width_px_to_m
 from mvp_tasks.sensors.camera import WristFrame
 
 
@@ -51,12 +51,12 @@ def _rays(K_bytes: bytes, shape: tuple[int, int], crop) -> np.ndarray:
 def to_world(frame: WristFrame, maps: GraspMaps) -> WorldObservation:
     """World observations of every prediction pixel.
 
-    Maps with a ``crop`` (``GraspPrediction`` from GG-CNN) live on the network's grid and
+    A ``GraspPrediction`` (GG-CNN's, the oracle's) lives on the network's crop grid and
     carry the depth they saw; plain ``GraspMaps`` must be the size of the frame and use its
     depth. Widths in image pixels convert with the pinhole model along the finger axis.
     """
     K = np.ascontiguousarray(frame.K, dtype=np.float64)
-    crop = getattr(maps, "crop", None)
+    crop = maps.crop if isinstance(maps, GraspPrediction) else None
     if crop is not None:
         depth = np.where(maps.valid, maps.depth_m, np.nan)
     else:

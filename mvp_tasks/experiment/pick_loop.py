@@ -21,13 +21,17 @@ import time
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 
+from mvp_tasks.arm.panda import PandaArm
 from mvp_tasks.experiment.judge import match_ground_truth, wall_margin_m
 from mvp_tasks.experiment.metrics import summarize
 from mvp_tasks.experiment.observation import to_world
 from mvp_tasks.experiment.results import ResultsFile, read_results, write_json_atomic
+from mvp_tasks.interfaces import GraspMap, GraspPredictor, ViewpointPolicy
 from mvp_tasks.tasks import read_wrist_frame
+from mvp_tasks.tasks.ground_truth import SceneGroundTruth
 from mvp_tasks.validation import check_bool, check_in_range, check_int
 
 log = logging.getLogger(__name__)
@@ -99,14 +103,14 @@ class ExperimentSettings:
 @dataclass
 class PickWorld:
     """Everything one attempt touches: the env, the four plugins and the simulator's ground truth
-    (a ``tasks.ground_truth.SceneGroundTruth``: the object under each grasp, and the judge's grasps)."""
+    (the object under each grasp, and the judge's grasps)."""
 
-    env: object
-    arm: object
-    predictor: object
-    grid: object
-    policy: object
-    ground_truth: object | None = None
+    env: gym.Env
+    arm: PandaArm
+    predictor: GraspPredictor
+    grid: GraspMap
+    policy: ViewpointPolicy
+    ground_truth: SceneGroundTruth | None = None
 
 
 def run_attempt(world: PickWorld, settings: ExperimentSettings, video=None) -> dict:

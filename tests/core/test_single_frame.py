@@ -85,3 +85,10 @@ def test_single_frame_leaves_out_the_edge_rings_and_invalid_pixels():
     assert [g.center_xyz[0] for g in grasps.grasp_candidates(10)] == pytest.approx([0.01])
     with pytest.raises(ValueError, match="limit must be an integer >= 1, got 0"):
         grasps.grasp_candidates(0)
+
+
+def test_both_grasp_maps_keep_the_pick_loops_contract():
+    from mvp_tasks.interfaces import GraspMap
+    from mvp_tasks.mapping.grid_map import GridMap
+
+    assert isinstance(SingleFrameGrasps(GridSpec()), GraspMap) and isinstance(GridMap(GridSpec()), GraspMap)
