@@ -7,7 +7,6 @@ every consumer of these types.
 from __future__ import annotations
 
 from collections.abc import Iterator
-
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 

@@ -35,8 +35,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from mvp_tasks.perception.train.dataset import GraspShardDataset, list_shards
 from mvp_tasks.perception.runtime import PRECISIONS, autocast
+from mvp_tasks.perception.train.dataset import GraspShardDataset, list_shards
 from mvp_tasks.perception.train.training import (
     card_metrics,
     card_validation_split,

@@ -32,9 +32,15 @@ from pathlib import Path
 import numpy as np
 
 from mvp_tasks.arm.kinematics import rotation_z
-from mvp_tasks.perception.train.dataset import SHARD_FORMAT, GraspShard
-from mvp_tasks.perception.train.labels import BinSpec, LabelConfig, label_pile, project_grasps, visible
 from mvp_tasks.perception.preprocessing import centre_crop
+from mvp_tasks.perception.train.dataset import SHARD_FORMAT, GraspShard
+from mvp_tasks.perception.train.labels import (
+    BinSpec,
+    LabelConfig,
+    label_pile,
+    project_grasps,
+    visible,
+)
 
 CROP_SIZE = 300
 #: camera_link rotation (columns: its x = view direction, y, z in the world) looking straight down.

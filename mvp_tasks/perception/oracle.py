@@ -15,8 +15,8 @@ from __future__ import annotations
 import numpy as np
 
 from mvp_tasks.perception.ggcnn import GraspPrediction
-from mvp_tasks.perception.train.labels import project_grasps, visible
 from mvp_tasks.perception.preprocessing import centre_crop, invalid_mask
+from mvp_tasks.perception.train.labels import project_grasps, visible
 from mvp_tasks.perception.train.targets import GraspRect, rect_mask
 
 

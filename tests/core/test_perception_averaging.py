@@ -7,12 +7,12 @@ import pytest
 
 torch = pytest.importorskip("torch")
 
+from mvp_tasks.perception.networks import build_network  # noqa: E402
 from mvp_tasks.perception.train.averaging import (  # noqa: E402
     average_checkpoints,
     average_state_dicts,
     reestimate_batch_norm,
 )
-from mvp_tasks.perception.networks import build_network  # noqa: E402
 from mvp_tasks.perception.weights import WeightCard, load_weights, save_weights  # noqa: E402
 
 

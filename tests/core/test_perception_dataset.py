@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import torch
 
+from mvp_tasks.perception.preprocessing import inpaint_depth, normalise_depth
 from mvp_tasks.perception.train.dataset import (
     GraspShard,
     GraspShardDataset,
@@ -15,7 +16,6 @@ from mvp_tasks.perception.train.dataset import (
     split_shards,
     write_shard,
 )
-from mvp_tasks.perception.preprocessing import inpaint_depth, normalise_depth
 from mvp_tasks.perception.train.targets import draw_targets
 
 META = {"seed": 7, "recipe": {"generator": "unit-test", "objects": 3}}

@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mvp_tasks.perception.train.dataset import write_shard
 from mvp_tasks.perception.networks import build_network
+from mvp_tasks.perception.train.dataset import write_shard
 from mvp_tasks.perception.train.training import TrainConfig, hidden_layers, scale_to_data
 
 REPO = Path(__file__).resolve().parents[2]

@@ -149,7 +149,7 @@ def test_mvp_information_gain_is_the_authors_reflected_blur_of_the_whole_map():
     grid.add_observation(pts, rng.random(300), rng.uniform(0, 3, 300), np.zeros(300))
     policy = MVPPolicy(gamma=0.0, fov_rad=0.2)  # information_border="reflect", the default
     z = 0.1
-    width = 2 * z * math.tan(0.1)  # 0.02 m = 4 whole cells: sigma 4 / 6 cells
+    assert footprint_width_m(z, 0.2) == pytest.approx(0.02 * math.tan(0.1) / 0.1)  # 4 whole cells: sigma 4 / 6
     expected = _authors_blur(grid.entropy(), 4 / 6)
     np.testing.assert_allclose(policy.information_gain(grid, z), expected, atol=1e-12)
     rows, cols = np.array([0, 3]), np.array([9, 1, 2])

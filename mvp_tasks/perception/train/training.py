@@ -21,7 +21,6 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from mvp_tasks.perception.train.dataset import GraspShardDataset, list_shards, split_shards
 from mvp_tasks.perception.networks import (
     NETWORKS,
     OUTPUT_CHANNELS,
@@ -30,6 +29,7 @@ from mvp_tasks.perception.networks import (
 )
 from mvp_tasks.perception.preprocessing import invalid_mask, postprocess
 from mvp_tasks.perception.runtime import autocast, check_precision, retain_freed_memory
+from mvp_tasks.perception.train.dataset import GraspShardDataset, list_shards, split_shards
 from mvp_tasks.perception.train.targets import (
     GRASP_OUTCOMES,
     GraspRect,
