@@ -1,0 +1,212 @@
+"""Grasp execution (Morrison et al. 2019, Sec. V): pre-grasp above the grasp with the fingers'
+yaw aligned, open, the final descent along a straight-line joint path timed with TOPP-RA (Pham &
+Pham 2018), close, lift, transport to the drop bin, release; the hand's clearance decides which
+ranked grasp is executable (``arm.clearance``). A mixin of ``arm.panda.PandaArm``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import numpy as np
+
+from mvp_tasks.arm.clearance import ExecutableChoice, HeightField, choose_executable
+from mvp_tasks.arm.kinematics import interpolate_poses, rotation_z
+from mvp_tasks.arm.outcome import GraspOutcome
+from mvp_tasks.arm.tuning import _FINGER_SQUEEZE_TARGET_M, _N_ARM, _PATH_STEP_M, _PATH_STEP_RAD
+from mvp_tasks.interfaces import Grasp
+
+
+class Grasping:
+    """``choose_grasp`` and ``execute_grasp`` (see ``PandaArm``)."""
+
+    @staticmethod
+    def tcp_rotation(angle_rad: float) -> np.ndarray:
+        """TCP orientation pointing straight down with the finger axis (TCP y) at ``angle_rad`` about world z.
+
+        The TCP's z (approach) is world -z, so its y axis is (cos a, sin a, 0) and x = y x z.
+        Seen from above, turning the hand's joint 7 by +t turns the fingers by -t: the
+        TCP's z points down, the opposite of the naive sign.
+        """
+        c, s = np.cos(angle_rad), np.sin(angle_rad)
+        y = np.array([c, s, 0.0])
+        z = np.array([0.0, 0.0, -1.0])
+        return np.stack([np.cross(y, z), y, z], axis=1)
+
+    def _plan_grasp(self, grasp: Grasp, surface: HeightField | None, yaw_rad: float | None = None):
+        """Joint paths to the pre-grasp and down to the grasp, or None when neither yaw is reachable.
+
+        Of the two equivalent yaws (a, a + pi: a parallel gripper is symmetric) it keeps the
+        one that needs the grasp raised least to clear the walls (and ``surface``, if given),
+        then the shorter motion; IK keeps joint 7 inside its limits, so at least one of them
+        usually fits. Returns (pre-grasp waypoints, descent waypoints, grasp pose, metres raised).
+        """
+        best = None
+        opening = self.opening_for(grasp)
+        yaws = (grasp.angle_rad, grasp.angle_rad + np.pi) if yaw_rad is None else (float(yaw_rad),)
+        for angle in yaws:
+            T_grasp = np.eye(4)
+            T_grasp[:3, :3] = self.tcp_rotation(angle)
+            T_grasp[:3, 3] = grasp.center_xyz
+            lowest = self.min_tcp_height_m
+            if self.avoid_walls:
+                lowest = self.lowest_tcp_height(angle, grasp.center_xyz[:2], opening, surface)
+            raised = float(max(0.0, lowest - grasp.center_xyz[2]))
+            T_grasp[2, 3] += raised
+            T_pre = T_grasp.copy()
+            T_pre[2, 3] += self.pregrasp_height_m
+            q0 = self._q_full(self._q_cmd)
+            to_pre, r1 = self._ik_tcp.solve_path(
+                interpolate_poses(self._ik_tcp.forward(q0), T_pre, _PATH_STEP_M, _PATH_STEP_RAD), q0)
+            if not r1.converged:
+                continue
+            down, r2 = self._ik_tcp.solve_path(
+                interpolate_poses(T_pre, T_grasp, _PATH_STEP_M, _PATH_STEP_RAD), to_pre[-1])
+            if not r2.converged:
+                continue
+            cost = (round(raised, 4), float(np.sum(np.abs(np.diff(to_pre[:, :_N_ARM], axis=0)))))
+            if best is None or cost < best[0]:
+                best = (cost, to_pre[:, :_N_ARM], down[:, :_N_ARM], T_grasp, raised)
+        return None if best is None else best[1:]
+
+    def choose_grasp(self, candidates: Iterable[Grasp], surface: HeightField, grasp_depth_m: float,
+                     min_grip_depth_m: float) -> ExecutableChoice | None:
+        """The first of ``candidates`` (best first) whose hand clears ``surface`` while the fingers
+        still reach ``min_grip_depth_m`` below the grasp's surface, asked to go ``grasp_depth_m``
+        below it, opened to its width + ``grasp_width_margin_m`` or, failing that, fully
+        (:func:`~mvp_tasks.arm.clearance.choose_executable`); the first one outright without
+        ``avoid_walls``. None without candidates."""
+        if not self.avoid_walls:
+            best = next(iter(candidates), None)
+            return None if best is None else ExecutableChoice(best, 0, best.angle_rad, self.opening_for(best), 0.0, True)
+        return choose_executable(candidates, self.hand_shape, surface, grasp_depth_m, min_grip_depth_m,
+                                 self.grasp_width_margin_m, self.max_opening_m, self.min_tcp_height_m,
+                                 self.wall_clearance_m, self.surface_parts)
+
+    def opening_for(self, grasp: Grasp) -> float:
+        """The finger opening for ``grasp``: its width plus ``grasp_width_margin_m``, at most ``max_opening_m``."""
+        return min(grasp.width_m + self.grasp_width_margin_m, self.max_opening_m)
+
+    def execute_grasp(self, grasp: Grasp, surface: HeightField | None = None, yaw_rad: float | None = None
+                      ) -> GraspOutcome:
+        """Pre-grasp, open, timed descent, close, lift, transport and release; never raises for a failure.
+
+        ``grasp.center_xyz`` is where the TCP (fingertip centre, link ``panda_hand_tcp``)
+        goes, raised to ``min_tcp_height_m`` at least and, with ``avoid_walls``, until the
+        hand and the fingers at their opening clear ``surface`` (walls, floor and the observed
+        surface; default: the walls and floor only); ``grasp.angle_rad`` is the finger-closing
+        axis about world z; ``yaw_rad`` (``angle_rad`` or ``angle_rad + pi``) forces one of the two
+        equivalent hand yaws instead of the one that needs the least raise.
+        See ``GraspOutcome`` for the reasons and the times.
+        """
+        self._bind()
+        env = self._env
+        self._peak_fixture_force_n, self._collided, self._raised_m = 0.0, ("", ""), 0.0
+        self.timed_paths = {}
+        in_drop_bin = env.count_objects_in_drop_bin()
+        if yaw_rad is not None and abs(np.sin(yaw_rad - grasp.angle_rad)) > 1e-6:
+            raise ValueError(f"execute_grasp: yaw_rad must be the grasp's angle {grasp.angle_rad} or that + pi, "
+                             f"got {yaw_rad}")
+        plan = self._plan_grasp(grasp, surface, yaw_rad)
+        if plan is None:
+            return self._outcome("unreachable", detail="no IK path to the pre-grasp or the grasp", phase="plan")
+        to_pre, down, T_grasp, self._raised_m = plan
+        try:
+            timed_pre, timed_down = self._time(to_pre, "pregrasp"), self._time(down, "descent")
+        except RuntimeError as error:  # toppra found no timing: no way there
+            return self._outcome("unreachable", detail=str(error), phase="plan")
+
+        status = self._run(timed_pre)
+        if status != "done":
+            return self._abandon(status, "pregrasp")
+        self._move_fingers(self.opening_for(grasp) / 2)
+        status = self._run(timed_down, stop_on_objects=True, require_convergence=False)
+        if status == "collision":
+            return self._abandon(status, "descent")
+        finger_angle = self.finger_angle_rad  # measured while the fingers are still open
+        self._move_fingers(_FINGER_SQUEEZE_TARGET_M)
+        closed_s, opening = self.sim_time_s, self.opening_m
+        pinched = self._contacts().pinched_objects
+        held = min(pinched) if pinched and opening > 1e-3 else None
+        closed = dict(opening_m=opening, finger_angle_rad=finger_angle)
+
+        lift = self._ik_tcp.forward(self._q_full(self._q_cmd))
+        lift[2, 3] = max(self.lift_height_m, lift[2, 3])
+        status = self._move_line(lift, "lift")
+        if held is None:
+            return self._outcome("missed", closed_s, "nothing between the fingers", phase="close", **closed)
+        if status != "done":
+            return self._outcome(status, closed_s, f"{status} in the lift", phase="lift", object_index=held, **closed)
+        status = self._transport(lift, np.asarray(env.DROP_BIN_CENTER_XY, dtype=np.float64))
+        if status != "done":
+            return self._outcome(status, closed_s, f"{status} in the transport", phase="transport",
+                                 object_index=held, **closed)
+        over_drop_bin = self._ik_tcp.forward(self._q_full(self._q_cmd))
+        if over_drop_bin[2, 3] > self.release_height_m:
+            over_drop_bin[2, 3] = self.release_height_m
+            if self._move_line(over_drop_bin, "lower") == "collision":
+                return self._outcome("collision", closed_s, "collision lowering into the drop bin", phase="release",
+                                     object_index=held, **closed)
+        still_held = held in self._contacts().pinched_objects
+        self._move_fingers(self._finger_limits[0, 1])
+        for _ in range(int(round(self.settle_timeout_s / self._sim_dt)) // 5):
+            if env.count_objects_in_drop_bin() > in_drop_bin and self._object_resting(held):
+                break
+            self._hold(5)
+        reason = "success" if env.count_objects_in_drop_bin() > in_drop_bin else "dropped"
+        detail = "" if reason == "success" else (
+            "the drop bin did not gain it: " + ("it left the drop bin after the release" if still_held
+                                                else "it slipped out before the release"))
+        return self._outcome(reason, closed_s, detail, phase="release" if still_held else "transport",
+                             object_index=held, **closed)
+
+    def _outcome(self, reason: str, closed_s: float | None = None, detail: str = "", phase: str = "",
+                 **fields) -> GraspOutcome:
+        closed_s = self.sim_time_s if closed_s is None else closed_s
+        if self._raised_m > 0:
+            detail = f"{detail}; " * bool(detail) + f"raised {self._raised_m * 100:.1f} cm to clear the bin"
+        link, fixture = self._collided if reason == "collision" else ("", "")
+        return GraspOutcome(reason, closed_s, self.sim_time_s - closed_s, depth_raised_m=self._raised_m,
+                            peak_fixture_force_n=self._peak_fixture_force_n, detail=detail, phase=phase,
+                            struck_link=link, struck_fixture=fixture, **fields)
+
+    def _move_line(self, T_goal: np.ndarray, phase: str) -> str:
+        """A timed straight line of the TCP to ``T_goal``: "done", "collision", "timeout" or "unreachable"."""
+        waypoints = self._line(self._ik_tcp, T_goal)
+        if waypoints is None:
+            return "unreachable"
+        return self._run(self._time(waypoints, phase))
+
+    def _transport(self, T_from: np.ndarray, xy: np.ndarray) -> str:
+        """A timed straight line of the TCP over ``xy`` at the same height.
+
+        The hand turns with the arm's base (joint 1) so that joint 7 need not make up for it and
+        run into its limit; if that is out of reach, the hand keeps its yaw.
+        """
+        base = self._ik_tcp.base_to_world[:2, 3]
+        turn = np.arctan2(*(xy - base)[::-1]) - np.arctan2(*(T_from[:2, 3] - base)[::-1])
+        status = "unreachable"
+        for yaw in (turn, 0.0):
+            T = T_from.copy()
+            T[:2, 3] = xy
+            T[:3, :3] = rotation_z(yaw) @ T_from[:3, :3]
+            status = self._move_line(T, "transport")
+            if status != "unreachable":
+                break
+        return status
+
+    def _object_resting(self, index: int) -> bool:
+        velocity = self._env.objects[index].linear_velocity[0].cpu().numpy()
+        return bool(np.linalg.norm(velocity) < 0.02)
+
+    def _abandon(self, status: str, phase: str) -> GraspOutcome:
+        """End the attempt after a collision or a timeout in ``phase`` where it stands, then back off straight up."""
+        stopped_s = self.sim_time_s
+        link = self._collided[0] if status == "collision" else ""
+        detail = f"{status} in the {phase}" + (f" ({link})" if link else "")
+        up = self._ik_tcp.forward(self._q_full(self._q_cmd))
+        up[2, 3] = max(self.lift_height_m, up[2, 3])
+        waypoints = self._line(self._ik_tcp, up)
+        if waypoints is not None:
+            self._run(self._time(waypoints, "retreat"), watch_fixtures=False, require_convergence=False)
+        return self._outcome(status, stopped_s, detail, phase=phase)
