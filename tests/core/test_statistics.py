@@ -63,3 +63,24 @@ def test_time_slope_recovers_a_line():
     assert slope.value == pytest.approx(0.1) and slope.low == pytest.approx(0.1) and slope.high == pytest.approx(0.1)
     assert change.value == pytest.approx(19 * 0.1 / 2.1)
     assert slope.piles == 3
+
+
+def test_paired_interval_covers_a_known_difference_on_synthetic_piles():
+    """Piles differ (each has its own difficulty), and on every pile row A succeeds 10 points more
+    often than row B. Over 200 seeded experiments of 20 piles x 20 attempts the paired bootstrap's
+    95 % interval holds the true +0.10 in most of them, and excludes 0 in most."""
+    import numpy as np
+
+    rng = np.random.default_rng(7)
+    covered = excludes_zero = 0
+    for _ in range(200):
+        difficulty = rng.uniform(0.35, 0.75, size=20)
+        a = {p: int(rng.binomial(20, d + 0.10)) for p, d in enumerate(difficulty)}
+        b = {p: int(rng.binomial(20, d)) for p, d in enumerate(difficulty)}
+        d = paired_difference(_records({p: (k, 20 - k) for p, k in a.items()}),
+                              _records({p: (k, 20 - k) for p, k in b.items()}), samples=1000, seed=3)
+        covered += d.low <= 0.10 <= d.high
+        excludes_zero += d.low > 0.0
+    # 178 of 200 (89 %): the percentile bootstrap over 20 piles covers a little less than 95 %
+    assert 170 <= covered <= 200
+    assert excludes_zero >= 150        # 172: 20 piles see a 10-point difference most of the time
