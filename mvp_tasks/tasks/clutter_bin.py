@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import sapien
 import torch
 from mani_skill.envs.sapien_env import BaseEnv
+from mani_skill.render.shaders import ShaderConfig
 from mani_skill.sensors.camera import CameraConfig
 from mani_skill.utils import sapien_utils
 from mani_skill.utils.registration import register_env
@@ -36,6 +38,22 @@ class PileReport:
     settle_steps: int = 0
     respawned: list[str] = field(default_factory=list)
     removed: list[str] = field(default_factory=list)
+
+
+#: The wrist camera's shader packs: SAPIEN's "minimal" (colour, position, segmentation) or this
+#: package's "depth" (position and segmentation only, computed as "minimal" computes them).
+WRIST_SHADERS = ("minimal", "depth")
+_DEPTH_SHADER_DIR = Path(__file__).resolve().parents[1] / "sensors" / "shaders" / "depth"
+
+
+def depth_shader_config() -> ShaderConfig:
+    """ManiSkill's shader config of the depth-only pack: one PositionSegmentation texture in int16
+    millimetres, as the "minimal" pack writes it."""
+    sapien.render.set_picture_format("PositionSegmentation", "r16g16b16a16sint")
+    return ShaderConfig(shader_pack=str(_DEPTH_SHADER_DIR),
+                        texture_names={"PositionSegmentation": ["position", "depth", "segmentation"]},
+                        texture_transforms={"PositionSegmentation": lambda data: {
+                            "position": data[..., :3], "depth": -data[..., [2]], "segmentation": data[..., [3]]}})
 
 
 @register_env("ClutterBin-v1", max_episode_steps=100_000)
@@ -80,7 +98,7 @@ class ClutterBinEnv(BaseEnv):
 
     def __init__(self, *args, robot_uids="panda_d435", num_objects: int = 20, num_adversarial: int | None = None,
                  object_set=None, sensor: IdealDepth | None = None, wave_size: int = 4, max_respawns: int = 5,
-                 **kwargs):
+                 wrist_shader: str = "depth", **kwargs):
         if not 0 <= num_objects <= 60:
             raise ValueError(f"task.num_objects must be in [0, 60], got {num_objects}")
         num_adversarial = num_objects // 2 if num_adversarial is None else num_adversarial
@@ -94,6 +112,9 @@ class ClutterBinEnv(BaseEnv):
         self.sensor = sensor if sensor is not None else D435Depth()
         self.wave_size = wave_size
         self.max_respawns = max_respawns
+        if wrist_shader not in WRIST_SHADERS:
+            raise ValueError(f"task.wrist_shader must be one of {list(WRIST_SHADERS)}, got {wrist_shader!r}")
+        self.wrist_shader = wrist_shader
         self.objects: list = []
         self.object_models: list[ObjectModel] = []
         self.pile_report: PileReport | None = None
@@ -115,9 +136,10 @@ class ClutterBinEnv(BaseEnv):
     @property
     def _default_sensor_configs(self):
         s = self.sensor
+        shader = {"shader_config": depth_shader_config()} if self.wrist_shader == "depth" else {"shader_pack": "minimal"}
         return [CameraConfig("wrist_camera", pose=sapien.Pose(), width=s.width, height=s.height, fov=s.fov_y_rad,
                              near=0.01, far=10.0, mount=self.agent.robot.links_map[PandaD435.camera_link_name],
-                             shader_pack="minimal")]
+                             **shader)]
 
     @property
     def _default_human_render_camera_configs(self):
