@@ -68,7 +68,7 @@ class ExperimentSettings:
     max_reach_steps: int = 200
     grasp_depth_m: float = 0.01
     grasp_candidates: int = 1000
-    min_grip_depth_m: float = 0.005
+    min_grip_depth_m: float = 0.015
     align_wrist: bool = True
     attempt_unexecutable: bool = False
     judge_grasps: bool = False
@@ -85,8 +85,7 @@ class ExperimentSettings:
                              f"got {self.max_attempts!r}")
         check_in_range("experiment.min_quality", self.min_quality, 0.0, 1.0)
         check_in_range("experiment.grasp_depth_m", self.grasp_depth_m, 0.0, 0.1, "m")
-        check_in_range("experiment.min_grip_depth_m (at most experiment.grasp_depth_m)", self.min_grip_depth_m,
-                       0.0, self.grasp_depth_m, "m")
+        check_in_range("experiment.min_grip_depth_m", self.min_grip_depth_m, 0.0, 0.1, "m")
         for name in ("align_wrist", "attempt_unexecutable", "judge_grasps", "record_video"):
             check_bool(f"experiment.{name}", getattr(self, name))
 

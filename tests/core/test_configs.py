@@ -97,8 +97,9 @@ def test_experiment_defaults_follow_the_authors_code_and_bad_values_are_named():
     assert (cfg.experiment.grasp_depth_m, cfg.experiment.min_quality, cfg.experiment.align_wrist) == (0.01, 0.0, True)
     assert (cfg.arm.grasp_width_margin_m, cfg.arm.start_jitter) == (0.0, "normal")
     assert (cfg.map.edge_cells, cfg.map.failure_sigma_m, cfg.map.failure_decay, cfg.map.failure_gain) == (1, 0.0075, 0.5, 0.5)
-    with pytest.raises(ValueError, match=r"experiment.min_grip_depth_m \(at most experiment.grasp_depth_m\) must be a number in \[0, 0.01\] m, got 0.02"):
-        ExperimentSettings(min_grip_depth_m=0.02)
+    assert cfg.experiment.min_grip_depth_m == 0.015  # the fingertips, ~1 cm below the TCP: a 0.5 cm raise at most
+    with pytest.raises(ValueError, match=r"experiment.min_grip_depth_m must be a number in \[0, 0.1\] m, got 0.2"):
+        ExperimentSettings(min_grip_depth_m=0.2)
     with pytest.raises(ValueError, match="experiment.align_wrist must be true or false, got 'yes'"):
         ExperimentSettings(align_wrist="yes")
 
