@@ -44,6 +44,9 @@ def _resolve(dotted):
 def test_every_table2_variant_sets_its_controller(variant):
     cfg = _compose([f"variant={variant}"])
     target = cfg.controller._target_.rsplit(".", 1)[-1]
+    if variant.startswith("oracle_"):
+        assert cfg.perception._target_.endswith("OracleGraspPredictor")
+        variant = variant[len("oracle_"):]
     if variant.startswith("mvp_g"):
         assert target == "MVPPolicy"
         assert cfg.controller.gamma == pytest.approx(int(variant[5:]) / 100)
@@ -69,7 +72,8 @@ def test_table2_preset_sweeps_every_row_in_parallel():
     cfg = _compose(["experiment=table2"], hydra_config=True)
     assert cfg.hydra.mode.name == "MULTIRUN"
     rows = cfg.hydra.sweeper.params.variant.split(",")
-    assert sorted(rows) == [v for v in _options("variant") if v != "single_view_map"]  # 13 rows, no ablation
+    ablations = ("single_view_map", "oracle_single_view_map", "oracle_mvp_g020")
+    assert sorted(rows) == [v for v in _options("variant") if v not in ablations]  # the paper's 13 rows
     assert cfg.experiment.piles >= 2
     assert "joblib" in cfg.hydra.launcher._target_.lower()
 
