@@ -10,7 +10,9 @@ from pathlib import Path
 from mvp_tasks.experiment.metrics import ATTEMPT_REASONS, NEAR_WALL_M, diagnose, summarize
 from mvp_tasks.experiment.results import read_results
 from mvp_tasks.experiment.statistics import (
+    cleared_counts,
     paired_difference,
+    paired_ratio_difference,
     per_pile_rates,
     success_rate,
     time_slope,
@@ -225,21 +227,27 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
 #: The comparisons the paper makes (Morrison et al. 2019, Sec. VI): MVP against each baseline.
 COMPARED = ("MVP, gamma = 0", "MVP, gamma = 0.2")
 BASELINES = ("Single viewpoint", "No exploration", "Fixed data collection, 50 views")
-COMPARISON_COLUMNS = ("row", "against", "piles", "difference_pct", "ci95_low_pct", "ci95_high_pct")
+COMPARISON_COLUMNS = ("row", "against", "piles", "difference_pct", "ci95_low_pct", "ci95_high_pct",
+                      "cleared_piles", "cleared_difference_pct", "cleared_ci95_low_pct", "cleared_ci95_high_pct")
 SLOPE_COLUMNS = ("configuration", "piles", "slope_s_per_object", "slope_ci95_low", "slope_ci95_high",
                  "change_1_to_20_pct", "change_ci95_low_pct", "change_ci95_high_pct")
 
 
 def comparison_rows(runs: list[Run]) -> list[dict]:
-    """The paper's comparisons present among ``runs``: the paired success-rate difference on shared piles."""
+    """The paper's comparisons present among ``runs``: the paired differences on shared piles of the
+    success rate (per attempt) and of the objects cleared (per object the finished piles started with)."""
     by_label = {run.label: run for run in runs}
     rows = []
     for name in COMPARED:
         for baseline in BASELINES:
             if name in by_label and baseline in by_label:
-                d = paired_difference(by_label[name].records, by_label[baseline].records)
+                a, b = by_label[name], by_label[baseline]
+                d = paired_difference(a.records, b.records)
+                c = paired_ratio_difference(cleared_counts(a.records, a.piles), cleared_counts(b.records, b.piles))
                 rows.append({"row": name, "against": baseline, "piles": d.piles, "difference_pct": 100 * d.value,
-                             "ci95_low_pct": 100 * d.low, "ci95_high_pct": 100 * d.high})
+                             "ci95_low_pct": 100 * d.low, "ci95_high_pct": 100 * d.high, "cleared_piles": c.piles,
+                             "cleared_difference_pct": 100 * c.value, "cleared_ci95_low_pct": 100 * c.low,
+                             "cleared_ci95_high_pct": 100 * c.high})
     return rows
 
 
@@ -272,13 +280,18 @@ def write_comparisons(runs: list[Run], out_dir: Path) -> Path:
     _write_csv(out_dir / "per_pile.csv", ("configuration", "pile", "success_rate_pct"),
                [{"configuration": run.label, "pile": pile, "success_rate_pct": 100 * rate}
                 for run in runs for pile, rate in per_pile_rates(run.records).items()])
-    lines = ["**MVP against the baselines** (success rate of the row minus the baseline's, in points, on the "
-             "piles both ran; 95 % interval of a paired bootstrap over those piles, 10,000 resamples, seeded):", "",
-             "| Row | Against | Piles | Difference (points) | 95 % CI |", "|---|---|---:|---:|---:|"]
+    lines = ["**MVP against the baselines** (the row minus the baseline, in points, on the piles both ran; "
+             "95 % intervals of a paired bootstrap over those piles, 10,000 resamples, seeded. Success: per "
+             "executed grasp. Cleared: objects delivered per object the finished piles started with, which "
+             "does not reward a row for stopping early):", "",
+             "| Row | Against | Piles | Success difference (points) | 95 % CI | Piles finished | "
+             "Cleared difference (points) | 95 % CI |", "|---|---|---:|---:|---:|---:|---:|---:|"]
     lines += [f"| {c['row']} | {c['against']} | {c['piles']} | {c['difference_pct']:+.1f} | "
-              f"{c['ci95_low_pct']:+.1f} to {c['ci95_high_pct']:+.1f} |" for c in comparisons]
+              f"{c['ci95_low_pct']:+.1f} to {c['ci95_high_pct']:+.1f} | {c['cleared_piles']} | "
+              f"{c['cleared_difference_pct']:+.1f} | {c['cleared_ci95_low_pct']:+.1f} to "
+              f"{c['cleared_ci95_high_pct']:+.1f} |" for c in comparisons]
     if not comparisons:
-        lines.append("| (none of the paper's rows to compare are present) | | | | |")
+        lines.append("| (none of the paper's rows to compare are present) | | | | | | | |")
     lines += ["", "**Time per pick against objects in the bin** (Fig. 6; least-squares over the row's attempts, "
               "95 % interval of a bootstrap over piles; the change is what the slope makes from 1 object to "
               "20, the paper: +20 %):", "",

@@ -78,7 +78,24 @@ def paired_difference(records_a: list[dict], records_b: list[dict], samples: int
                       seed: int = BOOTSTRAP_SEED, level: float = 0.95) -> Estimate:
     """Success rate of A minus that of B on the piles both ran, pooled per row, with a paired
     bootstrap interval: each resample draws the same piles for both rows."""
-    a, b = pile_counts(records_a), pile_counts(records_b)
+    return paired_ratio_difference(pile_counts(records_a), pile_counts(records_b), samples, seed, level)
+
+
+def cleared_counts(records: list[dict], piles: list[dict]) -> dict[int, tuple[int, int]]:
+    """Per finished pile (a ``piles.jsonl`` entry): (objects delivered, objects it started with)."""
+    started = {int(p["pile"]): int(p["objects"]) for p in piles}
+    delivered = dict.fromkeys(started, 0)
+    for r in records:
+        if int(r["pile"]) in started and r["success"]:
+            delivered[int(r["pile"])] += 1
+    return {pile: (delivered[pile], n) for pile, n in sorted(started.items()) if n > 0}
+
+
+def paired_ratio_difference(a: dict[int, tuple[int, int]], b: dict[int, tuple[int, int]],
+                            samples: int = BOOTSTRAP_SAMPLES, seed: int = BOOTSTRAP_SEED,
+                            level: float = 0.95) -> Estimate:
+    """sum k / sum n of A minus that of B over the piles both have ((k, n) per pile: successes and
+    attempts, or objects delivered and objects), with a paired bootstrap interval over those piles."""
     common = sorted(set(a) & set(b))
     if not common:
         return Estimate(float("nan"), float("nan"), float("nan"), 0, level)

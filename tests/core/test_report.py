@@ -66,9 +66,11 @@ def test_comparisons_pair_mvp_with_the_baselines(tmp_path):
     mvp = _run("/o/mvp", [0, 1, 2], label="MVP, gamma = 0")
     for r in mvp.records:
         r.update(success=True, reason="success")
+    for p in mvp.piles:  # its piles started with 4 objects: 2 of 4 cleared, as single view's 1 of 2
+        p["objects"] = 4
     path = write_comparisons([single, mvp], tmp_path)
     text = path.read_text()
-    assert "| MVP, gamma = 0 | Single viewpoint | 3 | +50.0 | +50.0 to +50.0 |" in text
+    assert "| MVP, gamma = 0 | Single viewpoint | 3 | +50.0 | +50.0 to +50.0 | 3 | +0.0 | +0.0 to +0.0 |" in text
     assert (tmp_path / "comparisons.csv").read_text().count("\n") == 2
     per_pile = (tmp_path / "per_pile.csv").read_text().splitlines()
     assert per_pile[0] == "configuration,pile,success_rate_pct" and len(per_pile) == 7

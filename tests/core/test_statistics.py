@@ -5,7 +5,9 @@ import math
 import pytest
 
 from mvp_tasks.experiment.statistics import (
+    cleared_counts,
     paired_difference,
+    paired_ratio_difference,
     per_pile_rates,
     pile_counts,
     success_rate,
@@ -84,3 +86,13 @@ def test_paired_interval_covers_a_known_difference_on_synthetic_piles():
     # 178 of 200 (89 %): the percentile bootstrap over 20 piles covers a little less than 95 %
     assert 170 <= covered <= 200
     assert excludes_zero >= 150        # 172: 20 piles see a 10-point difference most of the time
+
+
+def test_cleared_counts_are_deliveries_of_finished_piles_and_pair_like_rates():
+    records = _records({0: (3, 1), 1: (1, 1), 2: (5, 0)})
+    piles = [{"pile": 0, "objects": 20}, {"pile": 1, "objects": 10}]  # pile 2 did not finish
+    assert cleared_counts(records, piles) == {0: (3, 20), 1: (1, 10)}
+    other = cleared_counts(_records({0: (1, 0), 1: (0, 2)}), piles)
+    d = paired_ratio_difference(cleared_counts(records, piles), other, samples=2000)
+    assert d.piles == 2 and d.value == pytest.approx(4 / 30 - 1 / 30)
+    assert d.low <= d.value <= d.high
