@@ -444,3 +444,19 @@ def test_controller_config_composes_and_instantiates(path):
         for key, value in attrs.items():
             assert getattr(policy, key) == pytest.approx(value)
         assert (policy.z_max_m, policy.z_min_m) == (0.5, 0.2)
+
+
+@pytest.mark.parametrize("d, share, expected", [
+    ((0.3, 0.4), 0.0, (0.3, 0.4, -math.sqrt(1 - 0.25))),       # the authors' law: v_z = -sqrt(1 - |d|^2)
+    ((0.6, 0.8), 0.0, (0.6, 0.8, 0.0)),                        # |d| = 1: the authors' descent stops
+    ((1.2, 1.6), 0.0, (0.6, 0.8, 0.0)),                        # |d| > 1 is cut to 1 first
+    ((0.6, 0.8), 0.3, (0.6 * math.sqrt(0.91), 0.8 * math.sqrt(0.91), -0.3)),  # here: |v_z| >= 0.3
+    ((0.3, 0.4), 0.3, (0.3, 0.4, -math.sqrt(0.75))),           # under the cap the two laws agree
+])
+def test_descent_law_at_given_offsets(d, share, expected):
+    """Morrison et al.'s velocity: horizontal part (target - camera) / window, vertical part filling
+    |v| = 1; ``min_descent_share`` caps the horizontal part at sqrt(1 - share^2)."""
+    from mvp_tasks.planning.base import descending_velocity
+
+    v = descending_velocity(np.array(d), math.sqrt(1.0 - share**2))
+    np.testing.assert_allclose(v, expected, atol=1e-12)
