@@ -51,6 +51,7 @@ from mvp_tasks.arm.tuning import (
 )
 from mvp_tasks.interfaces import PANDA_MAX_OPENING_M
 from mvp_tasks.tasks.clutter_bin import HOME_QPOS
+from mvp_tasks.validation import check_choice
 
 #: The start jitter laws of ``PandaArm.start_jitter``.
 START_JITTERS = ("normal", "uniform")
@@ -125,9 +126,7 @@ class PandaArm(Reaching, Grasping):
         self.z_max_m, self.z_min_m = float(z_max_m), float(z_min_m)
         self.start_xy_m = np.asarray(start_xy_m, dtype=np.float64).reshape(2)
         self.start_jitter_m = float(start_jitter_m)
-        if start_jitter not in START_JITTERS:
-            raise ValueError(f"arm.start_jitter must be one of {list(START_JITTERS)}, got {start_jitter!r}")
-        self.start_jitter = start_jitter
+        self.start_jitter = check_choice("arm.start_jitter", start_jitter, START_JITTERS)
         self.workspace_half_xy_m = float(workspace_half_xy_m)
         self.pregrasp_height_m = float(pregrasp_height_m)
         self.grasp_width_margin_m = float(grasp_width_margin_m)

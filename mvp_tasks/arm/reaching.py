@@ -33,7 +33,6 @@ class Reaching:
         error = float(np.mod(angle_rad - self.hand_yaw_rad + np.pi / 2, np.pi) - np.pi / 2)
         return float(np.clip(gain_per_s * error, -max_radps, max_radps))
 
-
     def move_to_start(self, camera_xyz=None) -> None:
         """Put the camera above the bin pointing straight down, then restart the clock at 0.
 

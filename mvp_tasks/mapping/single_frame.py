@@ -12,6 +12,7 @@ import numpy as np
 
 from mvp_tasks.interfaces import Grasp
 from mvp_tasks.mapping.grid_map import GridMap, GridSpec
+from mvp_tasks.validation import check_int
 
 __all__ = ["SingleFrameGrasps"]
 
@@ -58,8 +59,7 @@ class SingleFrameGrasps:
 
     def grasp_candidates(self, limit: int) -> Iterator[Grasp]:
         """Up to ``limit`` of the frame's pixel grasps, best quality first, made lazily."""
-        if isinstance(limit, bool) or not isinstance(limit, int) or limit < 1:
-            raise ValueError(f"SingleFrameGrasps.grasp_candidates: limit must be an integer >= 1, got {limit!r}")
+        limit = check_int("SingleFrameGrasps.grasp_candidates: limit", limit, 1)
         if self._frame is None or self._frame[1].size == 0:
             return iter(())
         p, q, a, w = self._frame

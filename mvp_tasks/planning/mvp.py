@@ -28,6 +28,7 @@ from mvp_tasks.planning.base import (
     check_positive,
     descending_velocity,
 )
+from mvp_tasks.validation import check_choice
 
 __all__ = [
     "DEFAULT_FOV_RAD",
@@ -194,10 +195,8 @@ class MVPPolicy(ObservesEveryStep):
         self.min_descent_share = check_fraction("MVPPolicy.min_descent_share", min_descent_share, low_open=False)
         self.control_period_s = check_positive("MVPPolicy.control_period_s", control_period_s)
         self.speed_mps = check_positive("MVPPolicy.speed_mps", speed_mps)
-        if information_border not in INFORMATION_BORDERS:
-            raise ValueError(f"MVPPolicy.information_border must be one of {list(INFORMATION_BORDERS)}, "
-                             f"got {information_border!r}")
-        self.information_border = information_border
+        self.information_border = check_choice("MVPPolicy.information_border", information_border,
+                                               INFORMATION_BORDERS)
         self._max_horizontal = math.sqrt(1.0 - self.min_descent_share**2)
         self._stop_tolerance_m = 0.5 * self.speed_mps * self.control_period_s
         self._viewpoints = 0
@@ -209,8 +208,8 @@ class MVPPolicy(ObservesEveryStep):
         cell = grid.spec.cell_size_m
         if self.information_border == "reflect":
             gain = reflected_information_gain(grid.entropy(), cell, width)
-            return gain[np.ix_(*(np.arange(n) if idx is None else np.asarray(idx)
-                                 for idx, n in ((rows, gain.shape[0]), (cols, gain.shape[1]))))]
+            gain = gain if rows is None else gain[np.asarray(rows)]
+            return gain if cols is None else gain[:, np.asarray(cols)]
         sigma = max(width / 6.0, 1e-3 * cell)
         return expected_information_gain(grid.entropy(), cell, sigma, 0.5 * width, rows, cols, grid.edge_cells)
 

@@ -22,6 +22,7 @@ from mvp_tasks.objects.procedural import ProceduralObjectSet
 from mvp_tasks.sensors.camera import WristFrame
 from mvp_tasks.sensors.depth import D435Depth, IdealDepth
 from mvp_tasks.tasks.robot import PandaD435
+from mvp_tasks.validation import check_choice
 
 log = logging.getLogger(__name__)
 
@@ -112,9 +113,7 @@ class ClutterBinEnv(BaseEnv):
         self.sensor = sensor if sensor is not None else D435Depth()
         self.wave_size = wave_size
         self.max_respawns = max_respawns
-        if wrist_shader not in WRIST_SHADERS:
-            raise ValueError(f"task.wrist_shader must be one of {list(WRIST_SHADERS)}, got {wrist_shader!r}")
-        self.wrist_shader = wrist_shader
+        self.wrist_shader = check_choice("task.wrist_shader", wrist_shader, WRIST_SHADERS)
         self.objects: list = []
         self.object_models: list[ObjectModel] = []
         self.pile_report: PileReport | None = None
