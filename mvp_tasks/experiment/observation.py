@@ -33,7 +33,14 @@ def finger_axis_world(angle_rad: np.ndarray, cam_to_world: np.ndarray) -> np.nda
     a = np.asarray(angle_rad, dtype=np.float32)
     c, s = np.cos(a), np.sin(a)
     R = cam_to_world[:3, :3].astype(np.float32)
-    return np.mod(np.arctan2(R[1, 0] * c - R[1, 1] * s, R[0, 0] * c - R[0, 1] * s), np.float32(np.pi))
+    return mod_half_turn(np.arctan2(R[1, 0] * c - R[1, 1] * s, R[0, 0] * c - R[0, 1] * s))
+
+
+def mod_half_turn(angle_rad: np.ndarray) -> np.ndarray:
+    """``np.mod(angle_rad, float32 pi)`` bit for bit for float32 angles in [-pi, pi] (what
+    ``arctan2`` returns), with arithmetic masks: ``np.mod`` takes ~1 ms for a 300 x 300 map."""
+    pi = np.float32(np.pi)
+    return angle_rad + pi * (angle_rad < 0) - pi * (angle_rad >= pi)
 
 
 @lru_cache(maxsize=8)

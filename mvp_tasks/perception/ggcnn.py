@@ -146,7 +146,8 @@ class GGCNNPredictor:
     ``sigma_*``: the post-processing Gaussian filters, output pixels. ``retain_heap``:
     keep freed memory in the process heap (glibc ``mallopt``, process-wide), which halves
     the per-frame time on the CPU; see :mod:`.runtime`. ``precision``: ``"fp32"``,
-    ``"bf16"`` (the forward pass in bfloat16 autocast, faster only where
+    ``"bf16"`` (the forward pass in bfloat16 autocast, its weights stored in bfloat16 so that
+    it does not cast them at every frame; faster only where
     :func:`~.runtime.native_bf16`; the post-processing stays float32) or ``"auto"``
     (bf16 where the CPU has native bfloat16, else fp32: :func:`~.runtime.resolve_precision`);
     ``self.precision`` is the one used.
@@ -216,6 +217,8 @@ class GGCNNPredictor:
         self.weights_path = weights_path
         self.precision = precision
         self.network = inference_network(net).to(self.device)
+        if precision == "bf16":  # what the autocast would cast them to at every call
+            self.network = self.network.to(torch.bfloat16)
         if retain_heap and self.device.type == "cpu":
             retain_freed_memory()
 

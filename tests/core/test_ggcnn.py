@@ -415,3 +415,23 @@ def test_resolve_precision_names_the_choices_and_keeps_bf16_on_the_cpu():
         resolve_precision("bf16", "cuda")
     with pytest.raises(ValueError, match=r"precision must be one of \['fp32', 'bf16', 'auto'\], got 'half'"):
         resolve_precision("half")
+
+
+@pytest.mark.parametrize("name", ["ggcnn", "ggcnn2", "resunet"])
+def test_bf16_predictor_computes_exactly_what_a_bf16_autocast_forward_does(name):
+    """precision='bf16' stores the weights in bfloat16 instead of letting the autocast cast them
+    at every frame: the raw outputs must be the same numbers."""
+    from mvp_tasks.perception.preprocessing import normalise_depth
+    from mvp_tasks.perception.runtime import autocast
+
+    torch.manual_seed(3)
+    net = build_network(name, "sigmoid")
+    predictor = GGCNNPredictor.from_network(net, precision="bf16")
+    reference = inference_network(net)
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        depth = (0.45 + 0.05 * rng.standard_normal((300, 300))).astype(np.float32)
+        x = torch.from_numpy(normalise_depth(depth))[None, None]
+        with torch.inference_mode(), autocast("bf16"):
+            expected = reference(x.contiguous(memory_format=torch.channels_last))[0].float().numpy()
+        np.testing.assert_array_equal(predictor.forward(depth), expected)
