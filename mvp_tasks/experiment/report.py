@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import csv
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
+from mvp_tasks.experiment.archive import read_archive, run_folders
 from mvp_tasks.experiment.metrics import ATTEMPT_REASONS, NEAR_WALL_M, diagnose, summarize
-from mvp_tasks.experiment.results import read_results
 from mvp_tasks.experiment.statistics import (
     cleared_counts,
     paired_difference,
@@ -101,24 +100,26 @@ def merge_shards(runs: list[Run], configs: list[dict]) -> list[Run]:
     return sorted(merged, key=lambda r: r.sort_key)
 
 
-def find_runs(root: Path) -> list[Run]:
-    """Every row under ``root``: the folders holding a results.jsonl with at least one attempt, the
-    shards of a row merged (``merge_shards``), sorted as in Table II."""
-    runs, configs = [], []
-    for results in sorted(Path(root).rglob("results.jsonl")):
-        records = read_results(results)
-        if not records:
-            continue
-        summary_path = results.parent / "summary.json"
-        config = json.loads(summary_path.read_text()).get("config", {}) if summary_path.exists() else {}
-        controller = config.get("controller", {})
-        label, key = run_label(controller, config.get("map"))
-        detector = str(config.get("perception", {}).get("_target_", "")).rsplit(".", 1)[-1]
-        if detector == "OracleGraspPredictor":
-            label, key = f"{label}, oracle perception", (-1, *key)
-        runs.append(Run(results.parent, label, key, controller, records, read_results(results.parent / "piles.jsonl")))
-        configs.append(config)
-    return merge_shards(runs, configs)
+def row_of(config: dict) -> tuple[str, tuple]:
+    """The Table II row label and sort key of a run's resolved config."""
+    label, key = run_label(config.get("controller", {}), config.get("map"))
+    detector = str(config.get("perception", {}).get("_target_", "")).rsplit(".", 1)[-1]
+    if detector == "OracleGraspPredictor":
+        label, key = f"{label}, oracle perception", (-1, *key)
+    return label, key
+
+
+def find_runs(source: Path) -> list[Run]:
+    """Every row of a multirun folder (the folders under it holding a results.jsonl with at least
+    one attempt) or of an archive (``records.jsonl.gz``, :mod:`.archive`), the shards of a row
+    merged (``merge_shards``), sorted as in Table II."""
+    source = Path(source)
+    files = read_archive(source) if source.is_file() else list(run_folders(source))
+    runs = []
+    for run in files:
+        label, key = row_of(run.config)
+        runs.append(Run(run.path, label, key, run.config.get("controller", {}), run.records, run.piles))
+    return merge_shards(runs, [run.config for run in files])
 
 
 COLUMNS = ("configuration", "success_rate_pct", "pile_ci95_pct", "success_ci95_pct", "mean_time_s", "mpph",

@@ -97,3 +97,51 @@ def test_row_labels_tell_the_single_view_baseline_from_its_grid_map_ablation():
     assert paper[0] == "Single viewpoint" and ablation[0] == "Single viewpoint, grid map"
     assert paper[1] < ablation[1] < run_label({"_target_": "mvp_tasks.planning.baselines.NoExplorationPolicy"})[1]
     assert run_label({"_target_": "mvp_tasks.planning.mvp.MVPPolicy", "gamma": 0.2})[0] == "MVP, gamma = 0.2"
+
+
+def _write_run(folder: Path, run: Run, config: dict) -> None:
+    import json
+
+    folder.mkdir(parents=True)
+    (folder / "results.jsonl").write_text("".join(json.dumps(r) + "\n" for r in run.records))
+    (folder / "piles.jsonl").write_text("".join(json.dumps(p) + "\n" for p in run.piles))
+    (folder / "summary.json").write_text(json.dumps({"config": config}))
+
+
+def test_an_archive_gives_back_the_rows_of_its_multirun_folder(tmp_path):
+    import gzip
+    import json
+
+    from mvp_tasks.experiment.archive import read_archive, write_archive
+    from mvp_tasks.experiment.report import find_runs, row_of
+
+    mvp = {"_target_": "mvp_tasks.planning.mvp.MVPPolicy", "gamma": 0.2}
+    _write_run(tmp_path / "m" / "0", _run("/o/0", [0, 1]), _config(0, 2))
+    _write_run(tmp_path / "m" / "1", _run("/o/2", [2]), _config(2, 1))
+    _write_run(tmp_path / "m" / "2", _run("/o/9", [0]), {**_config(0, 1), "controller": mvp})
+    (tmp_path / "m" / "3").mkdir()  # a run that never attempted: not a row
+    (tmp_path / "m" / "3" / "results.jsonl").write_text("")
+    archive = write_archive(tmp_path / "m", tmp_path / "records.jsonl.gz", lambda c: row_of(c)[0])
+    assert archive.read_bytes() == write_archive(tmp_path / "m", tmp_path / "again.gz",
+                                                 lambda c: row_of(c)[0]).read_bytes()
+    lines = [json.loads(line) for line in gzip.open(archive, "rt")]
+    assert [line["record"] for line in lines].count("attempt") == 8
+    assert {line["row"] for line in lines} == {"Single viewpoint", "MVP, gamma = 0.2"}
+    assert [run.path.name for run in read_archive(archive)] == ["0", "1", "2"]
+    from_folder, from_archive = find_runs(tmp_path / "m"), find_runs(archive)
+    assert [r.label for r in from_archive] == [r.label for r in from_folder] == ["Single viewpoint",
+                                                                                "MVP, gamma = 0.2"]
+    for a, b in zip(from_folder, from_archive):
+        assert (a.records, a.piles, a.summary) == (b.records, b.piles, b.summary)
+
+
+def test_a_damaged_archive_names_its_line(tmp_path):
+    import gzip
+
+    from mvp_tasks.experiment.archive import read_archive
+
+    path = tmp_path / "records.jsonl.gz"
+    with gzip.open(path, "wt") as f:
+        f.write('{"record": "attempt", "run": "0", "pile": 0}\n')
+    with pytest.raises(ValueError, match="line 1: record 'attempt' of run '0'"):
+        read_archive(path)

@@ -1,4 +1,0 @@
-- controller=no_exploration
-- controller.views=first
-- sensor=d435_crop
-- experiment.piles=6

@@ -1,4 +1,0 @@
-- variant=fixed_25
-- experiment=table2
-- experiment.piles=6
-- sensor=d435_crop

@@ -1,4 +1,0 @@
-- variant=mvp_g020
-- experiment=table2
-- experiment.piles=6
-- sensor=d435_crop

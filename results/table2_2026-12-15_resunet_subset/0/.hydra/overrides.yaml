@@ -1,4 +1,0 @@
-- variant=single_view
-- experiment=table2
-- experiment.piles=6
-- sensor=d435_crop

@@ -1,4 +1,0 @@
-- experiment.pile_start=0
-- experiment.piles=5
-- experiment.judge_grasps=True
-- variant=mvp_g020

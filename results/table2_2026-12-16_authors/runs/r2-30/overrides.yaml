@@ -1,4 +1,0 @@
-- experiment.pile_start=15
-- experiment.piles=5
-- experiment.judge_grasps=True
-- variant=oracle_mvp_g020

@@ -1,6 +1,0 @@
-- variant=mvp_g000
-- experiment=table2
-- experiment.piles=6
-- sensor=d435_crop
-- experiment.judge_grasps=True
-- perception=oracle
