@@ -23,7 +23,7 @@ import torch
 
 from mvp_tasks.perception.train.averaging import average_checkpoints
 from mvp_tasks.perception.train.dataset import GraspShardDataset, list_shards
-from mvp_tasks.perception.train.training import card_validation_split, held_out_metrics
+from mvp_tasks.perception.train.evaluation import card_validation_split, held_out_metrics
 from mvp_tasks.perception.weights import card_path, read_card, save_weights
 
 

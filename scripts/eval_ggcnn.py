@@ -37,7 +37,7 @@ import torch
 
 from mvp_tasks.perception.runtime import PRECISIONS, autocast
 from mvp_tasks.perception.train.dataset import GraspShardDataset, list_shards
-from mvp_tasks.perception.train.training import (
+from mvp_tasks.perception.train.evaluation import (
     card_metrics,
     card_validation_split,
     held_out_metrics,

@@ -5,7 +5,7 @@
 
 For each pile (``env.reset(seed=first_pile_seed + i)``) the collision-free top-down antipodal
 grasps are found once from the settled object meshes (:mod:`mvp_tasks.perception.train.labels`);
-then the wrist camera is moved by IK to ``--views-per-pile`` random viewpoints (height
+then (:mod:`mvp_tasks.perception.train.rendering`) the wrist camera is moved by IK to ``--views-per-pile`` random viewpoints (height
 uniform in [z_min, z_max], optical centre anywhere over the bin, random yaw, looking straight
 down), the depth is rendered through the sensor model, the centre 300 x 300 crop (GG-CNN's
 pre-processing crop, no resize) is kept, and every grasp whose centre lands in the crop and
@@ -31,21 +31,13 @@ from pathlib import Path
 
 import numpy as np
 
-from mvp_tasks.arm.kinematics import rotation_z
 from mvp_tasks.perception.preprocessing import centre_crop
 from mvp_tasks.perception.train.dataset import SHARD_FORMAT, GraspShard
-from mvp_tasks.perception.train.labels import (
-    BinSpec,
-    LabelConfig,
-    label_pile,
-    project_grasps,
-    visible,
-)
+from mvp_tasks.perception.train.labels import LabelConfig
+from mvp_tasks.perception.train.rendering import ViewSampling, render_pile
+from mvp_tasks.perception.train.solids import BinSpec
 
 CROP_SIZE = 300
-#: camera_link rotation (columns: its x = view direction, y, z in the world) looking straight down.
-CAMERA_DOWN = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
-PARKED_X_M = 2.5
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
@@ -80,103 +72,6 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         if not ok:
             p.error(f"{name}: value {getattr(args, name[2:].replace('-', '_'))} is out of range")
     return args
-
-
-class CameraMover:
-    """Puts the wrist camera at a pose by the arm's IK (kinematics only, no physics step).
-
-    Make one after each ``env.reset``: the task rebuilds its scene, robot included, per pile.
-    """
-
-    def __init__(self, env) -> None:
-        import sapien
-
-        from mvp_tasks.tasks import HOME_QPOS
-
-        self._sapien = sapien
-        self.robot = env.unwrapped.agent.robot
-        self.art = self.robot._objs[0]
-        self.model = self.art.create_pinocchio_model()
-        links = [link.name for link in self.art.get_links()]
-        self.link_index = next(i for i, name in enumerate(links) if name.endswith("camera_link"))
-        self.home = np.concatenate([HOME_QPOS, self.art.get_qpos()[7:]]).astype(np.float64)
-
-    def move(self, xyz: np.ndarray, yaw_rad: float) -> bool:
-        """IK for camera_link at ``xyz`` (world) looking down, rotated ``yaw_rad`` about z."""
-        import torch
-
-        T = np.eye(4)
-        T[:3, :3] = rotation_z(yaw_rad) @ CAMERA_DOWN
-        T[:3, 3] = xyz
-        target = self.art.get_root_pose().inv() * self._sapien.Pose(T.astype(np.float32))
-        q, ok, _ = self.model.compute_inverse_kinematics(self.link_index, target, initial_qpos=self.home,
-                                                         active_qmask=[1] * 7 + [0, 0])
-        if not ok:
-            return False
-        q = np.asarray(q, dtype=np.float64)
-        q[7:] = self.home[7:]
-        self.robot.set_qpos(torch.as_tensor(q, dtype=torch.float32)[None])
-        return True
-
-
-def sample_viewpoint(rng: np.random.Generator, args: argparse.Namespace, bin_inner_m: float
-                     ) -> tuple[np.ndarray, float]:
-    half = bin_inner_m / 2 + args.xy_margin_m
-    xy = rng.uniform(-half, half, size=2)
-    z = rng.uniform(args.min_height_m, args.max_height_m)
-    yaw = np.deg2rad(rng.uniform(-args.max_yaw_deg, args.max_yaw_deg))
-    return np.array([xy[0], xy[1], z]), float(yaw)
-
-
-def pile_geometry(env) -> tuple[list, np.ndarray]:
-    """Convex parts and poses of the objects still in play (parked ones are left out)."""
-    base = env.unwrapped
-    poses = base.object_poses().astype(np.float64)
-    keep = poses[:, 0] < PARKED_X_M
-    parts = [m.collision_parts for m, k in zip(base.object_models, keep) if k]
-    return parts, poses[keep]
-
-
-def render_pile(env, pile_seed: int, args, config: LabelConfig, bin_spec: BinSpec,
-                timing: dict) -> dict:
-    """Reset to a pile, label it, render its views: depth crops, grasp rows and statistics."""
-    from mvp_tasks.tasks import read_wrist_frame
-
-    t0 = time.perf_counter()
-    env.reset(seed=int(pile_seed))
-    mover = CameraMover(env)
-    t1 = time.perf_counter()
-    parts, poses = pile_geometry(env)
-    world = label_pile(parts, poses, np.random.default_rng([args.seed, pile_seed, 1]), config, bin_spec)
-    t2 = time.perf_counter()
-    rng = np.random.default_rng([args.seed, pile_seed, 0])
-    depths, rows, heights, ik_failures = [], [], [], 0
-    while len(depths) < args.views_per_pile:
-        xyz, yaw = sample_viewpoint(rng, args, bin_spec.inner_m)
-        if ik_failures > 10 * args.views_per_pile:
-            raise RuntimeError(f"pile {pile_seed}: the camera did not reach {ik_failures} viewpoints")
-        if not mover.move(xyz, yaw):
-            ik_failures += 1
-            continue
-        frame = read_wrist_frame(env)
-        if (np.linalg.norm(frame.cam_to_world[:3, 3] - xyz) > 0.005
-                or frame.cam_to_world[2, 2] > -0.999):  # the optical axis must point down
-            ik_failures += 1
-            continue
-        crop = centre_crop(frame.depth_m.shape, CROP_SIZE, CROP_SIZE)
-        projected = project_grasps(world, frame.K, frame.cam_to_world, crop.row0, crop.col0, CROP_SIZE)
-        image = projected.take(visible(projected, frame.depth_m, args.occlusion_tolerance_m))
-        depths.append(frame.depth_m[crop.row0:crop.row0 + CROP_SIZE, crop.col0:crop.col0 + CROP_SIZE].copy())
-        rows.append(image.rows)
-        heights.append(frame.cam_to_world[2, 3])
-    t3 = time.perf_counter()
-    timing["reset_s"] += t1 - t0
-    timing["labels_s"] += t2 - t1
-    timing["render_s"] += t3 - t2
-    return {"depth_m": np.stack(depths).astype(np.float32), "rows": rows,
-            "camera_height_m": np.array(heights, np.float32), "world_grasps": len(world),
-            "objects": len(parts), "objects_with_grasps": len(np.unique(world.object_index)),
-            "ik_failures": ik_failures}
 
 
 def write_shard_atomic(path: Path, depth_m: np.ndarray, grasps: np.ndarray, pile_seed: np.ndarray,
@@ -227,6 +122,8 @@ def main(argv: list[str] | None = None) -> dict:
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     the_recipe = recipe(args, config, bin_spec)
+    views = ViewSampling(args.views_per_pile, args.seed, args.min_height_m, args.max_height_m, args.xy_margin_m,
+                         args.max_yaw_deg, args.occlusion_tolerance_m, CROP_SIZE)
     crop = centre_crop((sensor.height, sensor.width), CROP_SIZE, CROP_SIZE)
     timing = {"reset_s": 0.0, "labels_s": 0.0, "render_s": 0.0, "write_s": 0.0}
     shards, skipped = [], []
@@ -242,7 +139,7 @@ def main(argv: list[str] | None = None) -> dict:
             continue
         piles = []
         for pile_seed in seeds:
-            piles.append(render_pile(env, pile_seed, args, config, bin_spec, timing))
+            piles.append(render_pile(env, pile_seed, views, config, bin_spec, timing))
             bar.update(1)
         depth = np.concatenate([p["depth_m"] for p in piles])
         per_image = [r for p in piles for r in p["rows"]]

@@ -11,12 +11,12 @@ run's config, piles and attempts in one file (mvp_tasks/experiment/archive.py).
 import argparse
 from pathlib import Path
 
+from mvp_tasks.experiment.archive import ARCHIVE_NAME, write_archive
 from mvp_tasks.experiment.figures import (
     plot_paths_comparison,
     plot_success_rates,
     plot_time_vs_objects,
 )
-from mvp_tasks.experiment.archive import ARCHIVE_NAME, write_archive
 from mvp_tasks.experiment.report import find_runs, row_of, write_comparisons, write_table
 
 

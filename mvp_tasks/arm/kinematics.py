@@ -25,7 +25,12 @@ def rotation_z(angle_rad: float) -> np.ndarray:
 
 
 def rotation_log(R: np.ndarray) -> np.ndarray:
-    """Rotation vector (axis * angle, rad) of a 3 x 3 rotation matrix."""
+    """Rotation vector (axis * angle, rad) of a 3 x 3 rotation matrix.
+
+    Written out rather than scipy's ``Rotation.as_rotvec``, which goes through a quaternion:
+    its last-bit differences move the IK's solutions, the reach's trajectory and, on one of
+    the golden piles, how many attempts it takes (``tests/sim/test_golden.py``).
+    """
     cos = np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)
     angle = np.arccos(cos)
     w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])

@@ -29,24 +29,18 @@ from mvp_tasks.arm.clearance import (
     footprint_samples,
     lowest_tcp_height,
 )
-from mvp_tasks.arm.contacts import ContactMonitor, ContactReading
+from mvp_tasks.arm.contacts import ContactMonitor
 from mvp_tasks.arm.grasping import Grasping
-from mvp_tasks.arm.kinematics import DifferentialIK, interpolate_poses
+from mvp_tasks.arm.kinematics import DifferentialIK
+from mvp_tasks.arm.motion import JointMotion
 from mvp_tasks.arm.reaching import Reaching
 from mvp_tasks.arm.timing import (
     PANDA_ACCELERATION_LIMITS_RADPS2,
     PANDA_VELOCITY_LIMITS_RADPS,
     TimedPath,
-    time_joint_path,
 )
 from mvp_tasks.arm.tuning import (
-    _BLOCKED_M,
-    _CONVERGED_RAD,
     _N_ARM,
-    _PATH_STEP_M,
-    _PATH_STEP_RAD,
-    _STILL_FINGER_MPS,
-    _STILL_RADPS,
     _WALL_MARGIN_M,
 )
 from mvp_tasks.interfaces import PANDA_MAX_OPENING_M
@@ -57,7 +51,7 @@ from mvp_tasks.validation import check_choice
 START_JITTERS = ("normal", "uniform")
 
 
-class PandaArm(Reaching, Grasping):
+class PandaArm(Reaching, Grasping, JointMotion):
     """The Panda + wrist camera of ClutterBin-v1 (Hydra schema = this constructor).
 
     Pass the env at construction (``instantiate(cfg.arm, env=env)``) or later with
@@ -315,103 +309,3 @@ class PandaArm(Reaching, Grasping):
 
     def _q_full(self, q_arm: np.ndarray) -> np.ndarray:
         return np.concatenate([q_arm, self._qpos()[_N_ARM:]])
-
-    # ------------------------------------------------------------------ the physics step
-
-    def _servo(self, q: np.ndarray, qd: np.ndarray, finger_m: float) -> None:
-        """Set the PD targets (positions + velocity feed-forward) and step physics once."""
-        for joint, qi, vi in zip(self._joints[:_N_ARM], q, qd):
-            joint.set_drive_target(float(qi))
-            joint.set_drive_velocity_target(float(vi))
-        for joint in self._joints[_N_ARM:]:
-            joint.set_drive_target(float(finger_m))
-            joint.set_drive_velocity_target(0.0)
-        before = self._qpos()
-        self._env.step_physics(1)
-        self._steps += 1
-        # joint speeds from positions: PhysX's joint velocities of fingers pressed on an
-        # object read ~0.5 m/s while the fingers do not move
-        self._speeds = np.abs(self._qpos() - before) / self._sim_dt
-        if self.trace is not None:
-            self.trace.append((self.sim_time_s, self.camera_xyz, self.tcp_xyz))
-
-    def _contacts(self) -> ContactReading:
-        return self._monitor.read(self._env.scene.px.get_contacts(), self._sim_dt)
-
-    def _hold(self, steps: int = 1) -> None:
-        for _ in range(steps):
-            self._servo(self._q_cmd, np.zeros(_N_ARM), self._finger_cmd)
-
-    # ------------------------------------------------------------------ timed motions
-
-    def _time(self, waypoints: np.ndarray, phase: str | None = None) -> TimedPath:
-        """TOPP-RA timing of a joint path under the scaled Panda limits, sampled at the physics rate."""
-        timed = time_joint_path(waypoints, self.velocity_limits_radps, self.acceleration_limits_radps2,
-                                self._sim_dt)
-        if phase is not None:
-            self.timed_paths[phase] = timed
-        return timed
-
-    def _run(self, timed: TimedPath, watch_fixtures: bool = True, stop_on_objects: bool = False,
-             require_convergence: bool = True, tolerance_rad: float = _CONVERGED_RAD) -> str:
-        """Follow a timed joint path, then let it settle; "done", "collision", "contact" or "timeout".
-
-        On a collision (robot vs fixtures over ``collision_force_n``) or, with
-        ``stop_on_objects``, a press on an object over ``contact_stop_force_n``, the arm
-        stops where it is.
-        """
-        watch = watch_fixtures or stop_on_objects
-        settle_steps = int(round(self.settle_timeout_s / self._sim_dt))
-        for k in range(1, len(timed) + settle_steps):
-            if k < len(timed):
-                self._servo(timed.q[k], timed.qd[k], self._finger_cmd)
-            else:
-                self._q_cmd = timed.q[-1].copy()
-                q = self._qpos()
-                if (np.max(np.abs(q[:_N_ARM] - self._q_cmd)) < tolerance_rad
-                        and np.max(self._speeds[:_N_ARM]) < _STILL_RADPS):
-                    return "done"
-                self._hold()
-            if watch:
-                reading = self._contacts()
-                self._peak_fixture_force_n = max(self._peak_fixture_force_n, reading.fixture_force_n)
-                if watch_fixtures and reading.fixture_force_n > self.collision_force_n:
-                    self._stop_here()
-                    self._collided = (reading.fixture_link, reading.fixture_name)
-                    return "collision"
-                if stop_on_objects and reading.object_force_n > self.contact_stop_force_n:
-                    self._stop_here()
-                    return "contact"
-        self._q_cmd = timed.q[-1].copy()
-        return "timeout" if require_convergence else "done"
-
-    def _stop_here(self) -> None:
-        self._q_cmd = self._qpos()[:_N_ARM].copy()
-        self._hold()
-
-    def _move_fingers(self, target_m: float) -> None:
-        """Ramp the finger targets to ``target_m``, each finger at half ``gripper_speed_mps``.
-
-        Done once the fingers are still and either the ramp is over or they are blocked (held
-        back over ``_BLOCKED_M`` by what they close on, where the target jumps to ``target_m``
-        at once: when closing, the squeeze); at most the ramp time plus ``settle_timeout_s``.
-        """
-        rate = 0.5 * self.gripper_speed_mps * self._sim_dt
-        ramp_steps = int(np.ceil(abs(target_m - self._finger_cmd) / rate))
-        still = 0
-        for _ in range(ramp_steps + int(round(self.settle_timeout_s / self._sim_dt))):
-            self._finger_cmd += float(np.clip(target_m - self._finger_cmd, -rate, rate))
-            self._hold()
-            fingers = self._qpos()[_N_ARM:]
-            still = still + 1 if np.max(self._speeds[_N_ARM:]) < _STILL_FINGER_MPS else 0
-            blocked = np.max(np.abs(fingers - self._finger_cmd)) > _BLOCKED_M
-            if still >= 3 and (abs(self._finger_cmd - target_m) < 1e-12 or blocked):
-                break
-        self._finger_cmd = float(target_m)
-        self._hold(3)
-
-    def _line(self, ik: DifferentialIK, T_goal: np.ndarray) -> np.ndarray | None:
-        """Joint waypoints of a straight Cartesian line of ``ik``'s link from the commanded pose."""
-        q = self._q_full(self._q_cmd)
-        path, result = ik.solve_path(interpolate_poses(ik.forward(q), T_goal, _PATH_STEP_M, _PATH_STEP_RAD), q)
-        return path[:, :_N_ARM] if result.converged else None

@@ -16,12 +16,11 @@ lower corner. numpy only: no simulator import.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-
 import numpy as np
 
-from mvp_tasks.interfaces import Grasp
+from mvp_tasks.mapping.binning import PointBinner
 from mvp_tasks.mapping.grid_maths import GridSpec, axial_mean_rad, halve_direction, quality_entropy
+from mvp_tasks.mapping.selection import GraspSelection
 from mvp_tasks.validation import (
     check_choice,
     check_fraction,
@@ -42,7 +41,7 @@ __all__ = [
 ]
 
 
-class GridMap:
+class GridMap(GraspSelection):
     """The grid map M: per-cell histograms of grasp observations (Morrison et al. 2019, Sec. IV-A).
 
     ``GridMap(spec)`` makes a J x K map whose joint bins all start at ``spec.prior_count``.
@@ -94,12 +93,8 @@ class GridMap:
 
         nq, na = spec.quality_bins, spec.angle_bins
         # Observed counts only (the prior is added when read). One extra "trash" cell at flat
-        # index n * n takes the ignored points, so the update needs no boolean compaction.
-        self._trash = n * n
-        # 32-bit bin indices halve the update's memory traffic wherever they fit.
-        small = (n * n + 1) * na * nq < 2**31
-        self._index_dtype = np.int32 if small else np.intp
-        self._unsigned_dtype = np.uint32 if small else np.uintp
+        # index n * n takes the ignored points (see .binning).
+        self._binner = PointBinner(spec)
         self._q_buf = np.zeros((n * n + 1) * nq)
         self._j_buf = np.zeros((n * n + 1) * na * nq)
         self._q_obs = self._q_buf[: n * n * nq].reshape(n, n, nq)
@@ -113,8 +108,6 @@ class GridMap:
         self._count_basis = np.stack([np.ones(nq), self._qvalues], axis=1)  # (N_q, 2)
         self._avalues = spec.angle_values_rad()
         self._xs, self._ys = spec.cell_centers_m()
-        self._work = _Workspace()
-        self._xyz_scale = np.array([[1.0 / spec.cell_size_m], [1.0 / spec.cell_size_m], [1.0]])
         self._version = 0
         self._cache: dict[str, tuple[int, object]] = {}
         self.ignored_points = 0
@@ -189,88 +182,10 @@ class GridMap:
                 )
         if size == 0:
             return 0
-        spec = self.spec
-        n, nq, na = spec.cells, spec.quality_bins, spec.angle_bins
-        inv = 1.0 / spec.cell_size_m
-        x0, y0 = spec.origin_xy
-        ws = self._work
-        # Binning runs in the maps' own precision (float32 maps stay float32); the sums and the
-        # points are float64. Mixed-precision ufuncs and add.at would take numpy's slow paths.
-        ft = np.result_type(q.dtype, a.dtype)
-        if q.dtype != ft:
-            q = _cast_into(ws.take("q", size, ft), q)
-        if a.dtype != ft:
-            a = _cast_into(ws.take("a", size, ft), a)
-        if w.dtype != np.float64:
-            w = _cast_into(ws.take("w", size, np.float64), w)
-        if pts.dtype != np.float64:
-            pts = _cast_into(ws.take("pts", 3 * size, np.float64).reshape(size, 3), pts)
-        xyz = ws.take("xyz", 3 * size, np.float64).reshape(3, size)
-        f = ws.take("f", size, ft)
-        g = ws.take("g", size, ft)
-        fz = ws.take("fz", size, np.float64)
-        cell = ws.take("cell", size, self._index_dtype)
-        index = ws.take("index", size, self._index_dtype)
-        qb = ws.take("qb", size, self._index_dtype)
-        ab = ws.take("ab", size, self._index_dtype)
-        valid = ws.take("valid", size, np.bool_)
-        tmp = ws.take("tmp", size, np.bool_)
-        # Quick range checks on the detector's maps: NaN fails them (min and max propagate it),
-        # so in-range maps are also finite and need no per-point check or clipping.
-        q_in_range = bool(q.min() >= 0.0 and q.max() <= 1.0)
-        a_in_range = bool(a.min() >= 0.0 and a.max() < np.pi)
-        w_finite = bool(np.isfinite(w.min()) and np.isfinite(w.max()))
-        # One strided read of the points, scaled to cell units on the way: contiguous rows
-        # x / cell, y / cell, z from here on.
-        np.multiply(pts.T, self._xyz_scale, out=xyz)
-        x, y, z = xyz
-        with np.errstate(invalid="ignore", over="ignore"):
-            # Cell indices shifted by +1 before truncation, so that anything left of the grid
-            # truncates to <= 0 and ends at <= -1, failing one unsigned comparison with n. NaN,
-            # infinite and huge values convert to the most negative integer (x86) or saturate
-            # (ARM), and fail it too (tests/core/test_grid_map.py checks this platform).
-            x -= x0 * inv - 1.0
-            np.copyto(cell, x, casting="unsafe")
-            cell -= 1
-            y -= y0 * inv - 1.0
-            np.copyto(index, y, casting="unsafe")
-            index -= 1
-            np.less(cell.view(self._unsigned_dtype), n, out=valid)
-            np.less(index.view(self._unsigned_dtype), n, out=tmp)
-            valid &= tmp
-            if q_in_range and a_in_range and w_finite:
-                np.isfinite(z, out=tmp)
-            else:
-                np.add(z, q, out=fz)
-                fz += a
-                fz += w
-                np.isfinite(fz, out=tmp)
-            valid &= tmp
-            cell *= n
-            cell += index
-            np.logical_not(valid, out=tmp)
-            bad = np.flatnonzero(tmp)
-            cell[bad] = self._trash
-            np.multiply(q, nq, out=f)
-            if q_in_range:
-                np.copyto(qb, f, casting="unsafe")
-                np.minimum(qb, nq - 1, out=qb)  # q = 1 belongs to the last bin
-            else:  # fmax / fmin also send NaN to a valid bin (the point is dropped anyway)
-                np.fmax(f, 0, out=f)
-                np.fmin(f, nq - 1, out=f)
-                np.copyto(qb, f, casting="unsafe")
-            if a_in_range:
-                np.multiply(a, na / np.pi, out=f)
-                np.copyto(ab, f, casting="unsafe")
-                np.minimum(ab, na - 1, out=ab)
-            else:
-                np.multiply(a, 1.0 / np.pi, out=f)
-                np.floor(f, out=g)
-                f -= g
-                f *= na
-                np.copyto(ab, f, casting="unsafe")
-                np.clip(ab, 0, na - 1, out=ab)
-        ignored = int(bad.size)
+        binned = self._binner.bin(pts, q, a, w)
+        cell, qb, ab, index = binned.cell, binned.quality_bin, binned.angle_bin, binned.scratch
+        nq, na = self.spec.quality_bins, self.spec.angle_bins
+        ignored = binned.ignored
         self.ignored_points += ignored
         self._version += 1
         if ignored == size:
@@ -283,8 +198,8 @@ class GridMap:
         index *= nq
         index += qb
         np.add.at(self._j_buf, index, 1.0)
-        np.add.at(self._w_buf, cell, w)
-        np.add.at(self._h_buf, cell, z)
+        np.add.at(self._w_buf, cell, binned.width_m)
+        np.add.at(self._h_buf, cell, binned.height_m)
         return ignored
 
     def add_failure(self, xy) -> None:
@@ -377,99 +292,12 @@ class GridMap:
         (Morrison et al. 2019, Eq. 2)."""
         return self._cached("entropy", self._entropy_map).copy()
 
-    def selection_score(self) -> np.ndarray:
-        """(J, K): the score ``best_grasp`` ranks cells by, -inf where a cell may not be picked.
-
-        The mean quality (of the observations alone with ``selection="observed"``, prior
-        included with ``"prior"``) minus the failure map, clipped to [0, 1] (the authors'
-        code); -inf on the ``edge_cells`` border,
-        where no observation landed and (``"observed"``) where fewer than ``min_observations``
-        did or the mean width is under ``min_width_m``.
-        """
-        return self._cached("score", self._selection_score).copy()
-
-    def _selection_score(self) -> np.ndarray:
-        count, mean, _ = self._moments()
-        e, n = self.edge_cells, self.spec.cells
-        if self.selection == "prior":
-            quality, allowed = mean, count > 0
-        else:
-            sums = self._q_obs @ self._qvalues
-            quality = sums / np.maximum(count, 1)
-            width = self._width_sum.reshape(count.shape) / np.maximum(count, 1)
-            allowed = (count >= self.min_observations) & (width >= self.min_width_m)
-        allowed[:e, :] = allowed[n - e:, :] = allowed[:, :e] = allowed[:, n - e:] = False
-        return np.where(allowed, np.clip(quality - self._failure, 0.0, 1.0), -np.inf)
-
-    def best_grasp(self) -> Grasp | None:
-        """The grasp of the pickable cell with the highest ``selection_score``; None if no cell
-        may be picked.
-
-        Its centre is the cell's centre at the cell's mean surface height; angle, width, quality
-        and entropy are the cell's (quality: the ranking's score, after the failure penalty).
-        """
-        return self._cached("best", lambda: next(iter(self.grasp_candidates(1)), None))
-
-    def grasp_candidates(self, limit: int) -> Iterator[Grasp]:
-        """Up to ``limit`` grasps of the pickable cells, best ``selection_score`` first, each made
-        only when the iteration reaches it (a caller that stops at the first usable one pays for
-        no more)."""
-        limit = check_int("GridMap.grasp_candidates: limit", limit, 1)
-        score = self._cached("score", self._selection_score).reshape(-1)
-        pickable = int(np.count_nonzero(np.isfinite(score)))
-        if pickable == 0:
-            return iter(())
-        if limit == 1:  # ties go to the first cell in raster order, as np.argmax breaks them
-            top = [int(np.argmax(score))]
-        else:
-            top = np.argsort(-score, kind="stable")[: min(limit, pickable)]
-        return (self._cell_grasp(int(flat)) for flat in top)
-
-    def _cell_grasp(self, k: int) -> Grasp:
-        count, mean, _ = self._moments()
-        n = self.spec.cells
-        i, j = divmod(k, n)
-        c = count[i, j]
-        weights = self._j_obs[i, j] @ self._qvalues
-        qcounts = self._q_obs[i, j] + self.spec.prior_count * self.spec.angle_bins
-        quality = mean[i, j] if self.selection == "prior" else float(self._q_obs[i, j] @ self._qvalues / c)
-        quality = min(1.0, max(0.0, quality - self._failure[i, j]))
-        cached = self._cache.get("entropy")
-        entropy = cached[1][i, j] if cached and cached[0] == self._version else quality_entropy(qcounts)
-        return Grasp(
-            center_xyz=np.array([self._xs[i], self._ys[j], self._height_sum[k] / c]),
-            angle_rad=float(axial_mean_rad(self._avalues, weights)),
-            width_m=max(0.0, float(self._width_sum[k] / c)),
-            quality=float(quality),
-            entropy=float(entropy),
-        )
-
     def _mean_of(self, sums: np.ndarray) -> np.ndarray:
         count = self._moments()[0]
         out = np.full(count.shape, np.nan)
         seen = count > 0
         out[seen] = sums.reshape(count.shape)[seen] / count[seen]
         return out
-
-
-class _Workspace:
-    """Reused scratch arrays, so that an update does not page-fault fresh memory each call."""
-
-    def __init__(self) -> None:
-        self._arrays: dict[str, np.ndarray] = {}
-
-    def take(self, name: str, size: int, dtype) -> np.ndarray:
-        key = f"{name}:{np.dtype(dtype).str}"
-        a = self._arrays.get(key)
-        if a is None or a.size < size:
-            a = np.empty(size, dtype=dtype)
-            self._arrays[key] = a
-        return a[:size]
-
-
-def _cast_into(out: np.ndarray, values: np.ndarray) -> np.ndarray:
-    np.copyto(out, values, casting="unsafe")
-    return out
 
 
 def _as_float(values) -> np.ndarray:

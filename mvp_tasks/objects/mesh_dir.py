@@ -17,6 +17,7 @@ from mvp_tasks.objects.decomposition import (
     is_prepared,
 )
 from mvp_tasks.objects.model import ObjectModel, default_cache_dir
+from mvp_tasks.validation import check_choice, check_positive
 
 log = logging.getLogger(__name__)
 
@@ -70,10 +71,9 @@ class MeshDirObjectSet:
     decomposition: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if self.on_bad_mesh not in ON_BAD_MESH:
-            raise ValueError(f"objects.on_bad_mesh must be one of {ON_BAD_MESH}, got {self.on_bad_mesh!r}")
-        if not (np.isfinite(self.scale) and self.scale > 0):
-            raise ValueError(f"objects.scale must be > 0, got {self.scale}")
+        check_choice("objects.on_bad_mesh", self.on_bad_mesh, ON_BAD_MESH)
+        self.scale = check_positive("objects.scale", self.scale)
+        self.density_kg_m3 = check_positive("objects.density_kg_m3", self.density_kg_m3)
         self._params = DecompositionParams(**self.decomposition)
         self._files = {c: self._list(c, d) for c, d in
                        (("adversarial", self.adversarial_dir), ("household", self.household_dir))}

@@ -19,6 +19,7 @@ import trimesh
 from scipy.spatial.transform import Rotation
 
 from mvp_tasks.objects.model import CATEGORIES, ObjectModel, assemble
+from mvp_tasks.validation import check_int
 
 # ----------------------------------------------------------------------------- parts
 
@@ -273,8 +274,8 @@ class ProceduralObjectSet:
     library_seed: int = 0
 
     def __post_init__(self) -> None:
-        if self.library_size < 1:
-            raise ValueError(f"objects.library_size must be >= 1, got {self.library_size}")
+        self.library_size = check_int("objects.library_size", self.library_size, 1)
+        self.library_seed = check_int("objects.library_seed", self.library_seed, 0)
 
     def sample(self, rng: np.random.Generator, num_adversarial: int, num_household: int) -> list[ObjectModel]:
         """Draw a pile's objects (without replacement while the library lasts)."""

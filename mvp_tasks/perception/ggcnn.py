@@ -157,7 +157,7 @@ class GGCNNPredictor:
     def __init__(self, weights: str | None = None, network: str | None = None, crop_size: int = 300,
                  out_size: int = 300, num_threads: int | None = None, device: str = "cpu",
                  sigma_quality: float = 2.0, sigma_angle: float = 1.0,
-                 sigma_width: float = 1.0, retain_heap: bool = True, precision: str = "fp32") -> None:
+                 sigma_width: float = 1.0, retain_heap: bool = True, precision: str = "auto") -> None:
         if network is not None and network not in NETWORKS:
             raise ValueError(f"network must be null or one of {sorted(NETWORKS)}, got {network!r}")
         if weights is None:
@@ -182,7 +182,7 @@ class GGCNNPredictor:
     def from_network(cls, net: nn.Module, card: WeightCard | None = None, crop_size: int = 300,
                      out_size: int = 300, num_threads: int | None = None, device: str = "cpu",
                      sigmas: tuple[float, float, float] = (2.0, 1.0, 1.0),
-                     retain_heap: bool = True, precision: str = "fp32") -> GGCNNPredictor:
+                     retain_heap: bool = True, precision: str = "auto") -> GGCNNPredictor:
         """A predictor around an in-memory network (e.g. random weights for benchmarks)."""
         self = cls.__new__(cls)
         card = card or WeightCard(network=getattr(net, "name", "ggcnn"), input_size=out_size,

@@ -6,7 +6,7 @@ are drawn (Morrison et al., RSS 2018, Sec. IV-B): each visible ground-truth gras
 third of its rectangle with quality 1, its angle and its width; every other pixel has quality 0.
 The grasps come from ``tasks.ground_truth.SceneGroundTruth`` (the antipodal labels of
 ``perception.train.labels``), projected into the camera at its current pose, and only those whose
-centre the depth image sees (occlusion respected, ``perception.train.labels.visible``) are drawn.
+centre the depth image sees (occlusion respected, ``perception.train.projection.visible``) are drawn.
 Every controller runs with it unchanged; its success rate is the execution ceiling of the world.
 """
 
@@ -16,7 +16,7 @@ import numpy as np
 
 from mvp_tasks.perception.ggcnn import GraspPrediction
 from mvp_tasks.perception.preprocessing import centre_crop, invalid_mask
-from mvp_tasks.perception.train.labels import project_grasps, visible
+from mvp_tasks.perception.train.projection import project_grasps, visible
 from mvp_tasks.perception.train.targets import GraspRect, rect_mask
 
 
@@ -40,7 +40,7 @@ class OracleGraspPredictor:
 
     def predict(self, depth_m: np.ndarray, K: np.ndarray) -> GraspPrediction:
         """The ground truth's grasp maps for the frame the wrist camera has just taken."""
-        from mvp_tasks.tasks.clutter_bin import wrist_camera_pose
+        from mvp_tasks.tasks.wrist_camera import wrist_camera_pose
 
         if self.ground_truth is None:
             raise RuntimeError("OracleGraspPredictor has no ground truth: build it through the experiment app "

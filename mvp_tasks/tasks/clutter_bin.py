@@ -2,15 +2,10 @@
 
 from __future__ import annotations
 
-import logging
-from dataclasses import dataclass, field
-from pathlib import Path
-
 import numpy as np
 import sapien
 import torch
 from mani_skill.envs.sapien_env import BaseEnv
-from mani_skill.render.shaders import ShaderConfig
 from mani_skill.sensors.camera import CameraConfig
 from mani_skill.utils import sapien_utils
 from mani_skill.utils.registration import register_env
@@ -19,46 +14,15 @@ from mani_skill.utils.structs.types import SceneConfig, SimConfig
 
 from mvp_tasks.objects.model import ObjectModel
 from mvp_tasks.objects.procedural import ProceduralObjectSet
-from mvp_tasks.sensors.camera import WristFrame
 from mvp_tasks.sensors.depth import D435Depth, IdealDepth
 from mvp_tasks.tasks.robot import PandaD435
-from mvp_tasks.validation import check_choice
-
-log = logging.getLogger(__name__)
-
-# OpenCV optical frame (x right, y down, z forward) from SAPIEN's OpenGL one (x right, y up, z back).
-_GL_TO_CV = np.diag([1.0, -1.0, -1.0, 1.0])
-
-
-@dataclass
-class PileReport:
-    """What happened while a pile settled."""
-
-    seed: int
-    names: list[str]
-    settle_steps: int = 0
-    respawned: list[str] = field(default_factory=list)
-    removed: list[str] = field(default_factory=list)
-
-
-#: The wrist camera's shader packs: SAPIEN's "minimal" (colour, position, segmentation) or this
-#: package's "depth" (position and segmentation only, computed as "minimal" computes them).
-WRIST_SHADERS = ("minimal", "depth")
-_DEPTH_SHADER_DIR = Path(__file__).resolve().parents[1] / "sensors" / "shaders" / "depth"
-
-
-def depth_shader_config() -> ShaderConfig:
-    """ManiSkill's shader config of the depth-only pack: one PositionSegmentation texture in int16
-    millimetres, as the "minimal" pack writes it."""
-    sapien.render.set_picture_format("PositionSegmentation", "r16g16b16a16sint")
-    return ShaderConfig(shader_pack=str(_DEPTH_SHADER_DIR),
-                        texture_names={"PositionSegmentation": ["position", "depth", "segmentation"]},
-                        texture_transforms={"PositionSegmentation": lambda data: {
-                            "position": data[..., :3], "depth": -data[..., [2]], "segmentation": data[..., [3]]}})
+from mvp_tasks.tasks.settling import PileReport, PileSettling
+from mvp_tasks.tasks.wrist_camera import WRIST_SHADERS, depth_shader_config
+from mvp_tasks.validation import check_choice, check_int
 
 
 @register_env("ClutterBin-v1", max_episode_steps=100_000)
-class ClutterBinEnv(BaseEnv):
+class ClutterBinEnv(PileSettling, BaseEnv):
     """**Task description:** Multi-View Picking (Morrison, Corke, Leitner, ICRA 2019). A Panda
     with a wrist-mounted D435-like depth camera reaches into a 30 x 30 cm bin holding a pile
     of ``num_objects`` objects and picks them one at a time into a drop bin beside it.
@@ -92,21 +56,20 @@ class ClutterBinEnv(BaseEnv):
     OBJECT_DYNAMIC_FRICTION = 0.8
     MAX_DEPENETRATION_VELOCITY_MPS = 0.5
     GRASP_DEPENETRATION_VELOCITY_MPS = 10.0
-    SETTLE_TOLERANCE_M = 0.002
-    MAX_SETTLE_STEPS = 400
-    WAVE_STEPS = 25
     PARK_XYZ = (3.0, 3.0, -0.2)
 
     def __init__(self, *args, robot_uids="panda_d435", num_objects: int = 20, num_adversarial: int | None = None,
                  object_set=None, sensor: IdealDepth | None = None, wave_size: int = 4, max_respawns: int = 5,
                  wrist_shader: str = "depth", **kwargs):
-        if not 0 <= num_objects <= 60:
+        num_objects = check_int("task.num_objects", num_objects, 0)
+        if num_objects > 60:
             raise ValueError(f"task.num_objects must be in [0, 60], got {num_objects}")
         num_adversarial = num_objects // 2 if num_adversarial is None else num_adversarial
-        if not 0 <= num_adversarial <= num_objects:
+        num_adversarial = check_int("task.num_adversarial", num_adversarial, 0)
+        if num_adversarial > num_objects:
             raise ValueError(f"task.num_adversarial must be in [0, num_objects={num_objects}], got {num_adversarial}")
-        if wave_size < 1:
-            raise ValueError(f"task.wave_size must be >= 1, got {wave_size}")
+        wave_size = check_int("task.wave_size", wave_size, 1)
+        max_respawns = check_int("task.max_respawns", max_respawns, 0)
         self.num_objects = num_objects
         self.num_adversarial = num_adversarial
         self.object_set = object_set if object_set is not None else ProceduralObjectSet()
@@ -226,81 +189,12 @@ class ClutterBinEnv(BaseEnv):
         actor.set_linear_velocity(torch.zeros(1, 3))
         actor.set_angular_velocity(torch.zeros(1, 3))
 
-    def _drop_pose(self, rng, model: ObjectModel, slot: int) -> tuple[list[float], list[float]]:
-        q = rng.normal(size=4)
-        q /= np.linalg.norm(q)
-        radius = float(np.linalg.norm(model.extents_m) / 2)
-        # slots on a 2 x 2 grid so that one wave never starts interpenetrating
-        offset = 0.065 * np.array([(-1) ** (slot % 2), (-1) ** (slot // 2 % 2)])
-        xy = offset + rng.uniform(-0.02, 0.02, size=2)
-        return [float(xy[0]), float(xy[1]), self.BIN_WALL_HEIGHT_M + 0.04 + radius + 0.1 * (slot // 4)], list(q)
-
     def _positions(self) -> np.ndarray:
         return np.stack([a.pose.p[0].cpu().numpy() for a in self.objects]) if self.objects else np.zeros((0, 3))
 
     def _step_physics(self, n: int) -> None:
         for _ in range(n):
             self.scene.step()
-
-    def _settle_pile(self, rng: np.random.Generator) -> None:
-        """Drop the objects in waves, settle, respawn or remove any that left the bin."""
-        report = PileReport(seed=int(self._episode_seed[0]), names=[m.name for m in self.object_models])
-        for i, actor in enumerate(self.objects):
-            self._set_pose(actor, self._park_xyz(i), [1, 0, 0, 0])
-        order = rng.permutation(len(self.objects))
-        for start in range(0, len(order), self.wave_size):
-            for slot, i in enumerate(order[start:start + self.wave_size]):
-                self._set_pose(self.objects[i], *self._drop_pose(rng, self.object_models[i], slot))
-            self._step_physics(self.WAVE_STEPS)
-            report.settle_steps += self.WAVE_STEPS
-        report.settle_steps += self._settle_until_still()
-        respawns = np.zeros(len(self.objects), int)
-        while True:
-            positions = self._positions()  # one pose query per object, not one per object pair
-            parked = positions[:, 0] > self.PARK_XYZ[0] - 0.5
-            outside = [int(i) for i in np.flatnonzero(~self._in_bin_mask(positions=positions) & ~parked)]
-            if not outside:
-                break
-            for slot, i in enumerate(outside):
-                name = self.object_models[i].name
-                if respawns[i] < self.max_respawns:
-                    respawns[i] += 1
-                    report.respawned.append(name)
-                    xyz, q = self._drop_pose(rng, self.object_models[i], slot)
-                    xyz[:2] = self._emptiest_xy(positions[~parked & (np.arange(len(positions)) != i)])
-                    xyz[2] = max(xyz[2], float(positions[~parked, 2].max(initial=0.0))
-                                 + float(np.linalg.norm(self.object_models[i].extents_m)) / 2 + 0.03)
-                    self._set_pose(self.objects[i], xyz, q)
-                    positions[i] = xyz  # the next respawn of this round avoids it
-                else:
-                    report.removed.append(name)
-                    self._set_pose(self.objects[i], self._park_xyz(i), [1, 0, 0, 0])
-            report.settle_steps += self._settle_until_still()
-        if report.respawned or report.removed:
-            log.info("pile %d: respawned %s, removed %s", report.seed, report.respawned, report.removed)
-        self.pile_report = report
-
-    def _emptiest_xy(self, others: np.ndarray) -> list[float]:
-        """The point of a 7 x 7 grid over the bin's middle farthest from every other object's centre:
-        where an object that left the bin is dropped again (the first of equals)."""
-        axis = np.linspace(-0.3, 0.3, 7) * self.BIN_INNER_M
-        grid = np.stack(np.meshgrid(axis, axis, indexing="ij"), -1).reshape(-1, 2)
-        if len(others) == 0:
-            return [0.0, 0.0]
-        clearance = np.min(np.linalg.norm(grid[:, None] - others[None, :, :2], axis=2), axis=1)
-        return [float(v) for v in grid[int(np.argmax(clearance))]]
-
-    def _settle_until_still(self) -> int:
-        """Step until no object moves more than SETTLE_TOLERANCE_M in 0.1 s, or the step cap."""
-        steps, before = 0, self._positions()
-        while steps < self.MAX_SETTLE_STEPS:
-            self._step_physics(10)
-            steps += 10
-            after = self._positions()
-            if len(after) == 0 or np.max(np.linalg.norm(after - before, axis=1)) < self.SETTLE_TOLERANCE_M:
-                break
-            before = after
-        return steps
 
     def _in_bin_mask(self, center_xy=(0.0, 0.0), inner_m: float | None = None,
                      positions: np.ndarray | None = None) -> np.ndarray:
@@ -353,36 +247,6 @@ class ClutterBinEnv(BaseEnv):
 #: Found once with the articulation's pinocchio IK (tests/sim/test_world.py checks it).
 #: The camera's x axis (image right) then points along world -y, its y axis (down) along -x.
 HOME_QPOS = np.array([-0.0623, -0.2754, 0.0178, -2.0998, 0.0050, 1.8245, 0.7390])
-
-
-def read_wrist_frame(env) -> WristFrame:
-    """Render the wrist camera's depth now and pass it through the env's sensor model."""
-    base = env.unwrapped
-    camera = base.scene.sensors["wrist_camera"]
-    base.scene.update_render(update_sensors=True, update_human_render_cameras=False)
-    camera.capture()
-    # The minimal shader's position texture is int16 millimetres in the OpenGL camera frame.
-    position = camera.camera.get_picture("PositionSegmentation")[0][0]
-    depth_mm = -position[..., 2].cpu().numpy().astype(np.float32)
-    depth = base.sensor.apply(np.where(depth_mm > 0, depth_mm / 1000.0, np.nan))
-    K = camera.camera.get_intrinsic_matrix()[0].cpu().numpy().astype(np.float64)
-    return WristFrame(depth_m=depth, K=K, cam_to_world=wrist_camera_pose(env), sim_time_s=base.sim_time_s)
-
-
-def wrist_camera_pose(env) -> np.ndarray:
-    """The wrist camera's 4 x 4 pose in the world, OpenCV optical frame (z forward, x right, y down)."""
-    camera = env.unwrapped.scene.sensors["wrist_camera"].camera
-    return camera.get_model_matrix()[0].cpu().numpy().astype(np.float64) @ _GL_TO_CV
-
-
-def render_overview(env) -> np.ndarray:
-    """An RGB (H, W, 3) uint8 picture of the whole scene from the fixed overview camera."""
-    base = env.unwrapped
-    base.scene.update_render(update_sensors=False, update_human_render_cameras=True)
-    camera = base.scene.human_render_cameras["overview"]
-    camera.capture()
-    rgb = camera.get_obs(rgb=True, depth=False, position=False, segmentation=False)["rgb"]
-    return rgb[0].cpu().numpy().astype(np.uint8)
 
 
 def make_env(env_id: str = "ClutterBin-v1", object_set=None, sensor=None, **task_kwargs):

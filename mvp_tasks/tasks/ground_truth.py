@@ -13,16 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from mvp_tasks.perception.train.labels import (
-    BinSpec,
-    LabelConfig,
-    Solid,
-    WorldGrasps,
-    label_pile,
-    make_solid,
-    part_heights,
-    pose_matrix,
-)
+from mvp_tasks.perception.train.labels import LabelConfig, WorldGrasps, label_pile
+from mvp_tasks.perception.train.solids import BinSpec, Solid, make_solid, part_heights, pose_matrix
 
 #: Objects parked off-stage by the task (removed from play) have x beyond this.
 _PARKED_X_M = 2.0

@@ -74,7 +74,7 @@ def run(repeats: int) -> dict[str, float]:
     torch.manual_seed(0)
     depth, K = _scene(np.random.default_rng(0))
     net = GGCNN().eval()
-    predictor = GGCNNPredictor.from_network(net, crop_size=300, out_size=300)
+    predictor = GGCNNPredictor.from_network(net, crop_size=300, out_size=300, precision="fp32")
     frames = repeats * FRAMES_PER_REPEAT
     _warm_up(predictor, depth, K)
 
@@ -112,7 +112,7 @@ def run(repeats: int) -> dict[str, float]:
     for name in OTHER_NETWORKS:
         shipped = read_card(default_weights_path(name))  # time each network as it ships
         other_net = build_network(name, shipped.quality_activation).eval()
-        other = GGCNNPredictor.from_network(other_net, crop_size=300, out_size=300)
+        other = GGCNNPredictor.from_network(other_net, crop_size=300, out_size=300, precision="fp32")
         _warm_up(other, depth, K)
         figures[f"{name}_predict_ms"] = _median_ms(lambda p=other: p.predict(depth, K), frames)
         figures[f"{name}_forward_ms"] = _median_ms(lambda p=other: p.forward(pre.depth_m), frames)

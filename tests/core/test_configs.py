@@ -112,6 +112,8 @@ def test_experiment_defaults_follow_the_authors_code_and_bad_values_are_named():
     ("task.num_objects=0", r"task.num_objects must be an integer >= 1 for an experiment .*got 0"),
     ("experiment.piles=abc", r"experiment: experiment.piles must be an integer >= 1, got 'abc'"),
     ("experiment.max_attempts=x", r"experiment.max_attempts must be an integer >= 1 or null .*got 'x'"),
+    ("objects.library_size=0", r"objects: objects.library_size must be an integer >= 1, got 0"),
+    ("objects.library_seed=abc", r"objects: objects.library_seed must be an integer >= 0, got 'abc'"),
 ])
 def test_bad_experiment_values_are_refused_before_the_simulator_starts(override, message):
     from mvp_tasks.experiment.app import ConfigError, build
@@ -132,3 +134,51 @@ def test_heights_and_speed_have_one_source_the_arm():
         moved = _compose([f"controller={controller}", "arm.z_max_m=0.45", "arm.z_min_m=0.25", "arm.speed_mps=0.2",
                           "arm.control_period_s=0.05"])
         assert shared(moved) == (0.45, 0.25, 0.2, 0.05)
+
+
+#: Plugin arguments whose YAML value is null because the app fills them in at run time.
+FILLED_AT_RUN_TIME = {("controller", "fov_rad")}
+
+
+def _targets(node, path):
+    """(path, class, its YAML arguments) of every ``_target_`` in a config file's tree."""
+    if isinstance(node, dict):
+        if "_target_" in node:
+            yield path, _resolve(node["_target_"]), {k: v for k, v in node.items() if not k.startswith("_")}
+        for key, value in node.items():
+            yield from _targets(value, f"{path}.{key}")
+
+
+@pytest.mark.parametrize("path", sorted(str(p.relative_to(CONF)) for p in CONF.rglob("*.yaml")))
+def test_a_yaml_value_and_its_constructor_default_never_disagree(path):
+    """A setting has one value: where a plugin's constructor has a default, its YAML says the same
+    (or interpolates another setting, or is null because the app fills it in)."""
+    import inspect
+
+    import yaml
+
+    tree = yaml.safe_load((CONF / path).read_text()) or {}
+    for where, target, arguments in _targets(tree, path):
+        parameters = inspect.signature(target).parameters
+        for name, value in arguments.items():
+            default = parameters[name].default if name in parameters else inspect.Parameter.empty
+            if default is inspect.Parameter.empty or isinstance(value, dict) or "${" in str(value):
+                continue
+            if value is None and (Path(path).parts[0], name) in FILLED_AT_RUN_TIME:
+                continue
+            value = tuple(value) if isinstance(value, list) and isinstance(default, tuple) else value
+            assert value == default, f"{where}.{name}: the YAML says {value!r}, {target.__name__} {default!r}"
+
+
+def test_the_training_recipe_and_train_config_never_disagree():
+    import dataclasses
+
+    import yaml
+
+    from mvp_tasks.perception.train.training import TrainConfig
+
+    recipe = yaml.safe_load((CONF / "train" / "ggcnn.yaml").read_text())
+    for field in dataclasses.fields(TrainConfig):
+        if field.name in recipe and field.default is not dataclasses.MISSING:
+            assert recipe[field.name] == field.default, (
+                f"conf/train/ggcnn.yaml {field.name}: {recipe[field.name]!r}, TrainConfig: {field.default!r}")

@@ -16,17 +16,13 @@ from mvp_tasks.perception.ggcnn import (
     finger_axis_camera,
     width_px_to_m,
 )
-from mvp_tasks.perception.networks import (
-    GGCNN,
-    GGCNN2,
-    ResUNet,
+from mvp_tasks.perception.layers import (
     SameConv2d,
     SameConvTranspose2d,
     SubPixelConvTranspose2d,
-    build_network,
-    inference_network,
     same_padding,
 )
+from mvp_tasks.perception.networks import GGCNN, GGCNN2, ResUNet, build_network, inference_network
 from mvp_tasks.perception.weights import WeightCard, load_weights, save_weights
 
 REPO = Path(__file__).resolve().parents[2]

@@ -6,18 +6,9 @@ import numpy as np
 import pytest
 import trimesh
 
-from mvp_tasks.perception.train.labels import (
-    BinSpec,
-    ImageGrasps,
-    LabelConfig,
-    WorldGrasps,
-    label_pile,
-    make_solid,
-    pose_matrix,
-    project_grasps,
-    ray_exit,
-    visible,
-)
+from mvp_tasks.perception.train.labels import LabelConfig, WorldGrasps, label_pile
+from mvp_tasks.perception.train.projection import ImageGrasps, project_grasps, visible
+from mvp_tasks.perception.train.solids import BinSpec, make_solid, pose_matrix, ray_exit
 from mvp_tasks.perception.train.targets import finger_axis
 
 BIN = BinSpec(inner_m=0.30, wall_height_m=0.08)

@@ -187,7 +187,7 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
 
 
 def test_validation_split_holds_a_test_set_back_from_model_selection():
-    from mvp_tasks.perception.train.training import validation_split
+    from mvp_tasks.perception.train.evaluation import validation_split
 
     val, test = validation_split(10, 4, np.random.default_rng(0))
     assert len(val) == 4 and len(test) == 6 and not set(val) & set(test)
@@ -262,7 +262,7 @@ def test_init_from_goes_on_from_the_checkpoint_and_keeps_held_out_shards_held_ou
 
 def test_sigmoid_quality_is_trained_by_log_loss_and_starts_at_the_base_rate():
     torch = pytest.importorskip("torch")
-    from mvp_tasks.perception.train.training import init_quality_prior, loss_terms
+    from mvp_tasks.perception.train.losses import init_quality_prior, loss_terms
 
     g = torch.Generator().manual_seed(0)
     target = torch.zeros(2, 4, 8, 8)

@@ -81,7 +81,7 @@ def test_all_nan_depth_gives_zero_quality(predictor):
 def test_bf16_inference_agrees_with_fp32_on_the_shipped_resunet():
     depth = _box_on_a_plane(slice(220, 260), slice(260, 380))
     K = intrinsics_from_fov(640, 480, np.deg2rad(58.0))
-    ref = GGCNNPredictor(network="resunet", num_threads=1).predict(depth, K)
+    ref = GGCNNPredictor(network="resunet", num_threads=1, precision="fp32").predict(depth, K)
     bf16 = GGCNNPredictor(network="resunet", num_threads=1, precision="bf16").predict(depth, K)
     assert bf16.quality.dtype == np.float32 and bf16.quality.shape == ref.quality.shape
     assert not np.array_equal(bf16.quality, ref.quality)  # it did run in bfloat16

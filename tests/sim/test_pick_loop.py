@@ -108,6 +108,20 @@ def test_bad_overrides_are_rejected_before_any_simulation(tmp_path, override, wo
     assert not (tmp_path / "results.jsonl").exists()
 
 
+@pytest.mark.parametrize(("override", "message"), [
+    ("task.wave_size=abc", r"task: task.wave_size must be an integer >= 1, got 'abc'"),
+    ("task.max_respawns=-1", r"task: task.max_respawns must be an integer >= 0, got -1"),
+    ("task.num_adversarial=30", r"task: task.num_adversarial must be in \[0, num_objects=20\], got 30"),
+])
+def test_bad_task_values_are_named_before_the_scene_is_built(override, message):
+    from mvp_tasks.experiment.app import ConfigError, build
+
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("config", overrides=[override])
+    with pytest.raises(ConfigError, match=message):
+        build(cfg)
+
+
 def test_record_video_writes_the_attempts(tmp_path):
     _run(tmp_path, ["controller=single_view", "experiment.max_attempts=1", "experiment.record_video=true"])
     (video,) = (tmp_path / "videos").glob("*.mp4")

@@ -21,7 +21,7 @@ casts and height maps through the parts' half-space form ``n . p <= d``. The alg
 4. near-duplicates (same object, same ``dedup_cell_m`` cell, same ``dedup_angle_deg`` bin)
    keep the most antipodal pair.
 
-Image labels (:func:`project_grasps`) follow GG-CNN's conventions, as in
+Image labels (:func:`.projection.project_grasps`) follow GG-CNN's conventions, as in
 :mod:`mvp_tasks.perception.train.targets`: pixel (row, col); the angle phi in [0, pi) is the
 direction of the finger (closing) axis measured from +col towards -row (counter-clockwise as
 the image is displayed), i.e. phi = atan2(-(row2 - row1), col2 - col1) for the projections
@@ -29,7 +29,8 @@ the image is displayed), i.e. phi = atan2(-(row2 - row1), col2 - col1) for the p
 ``length_px`` the jaw size, both projected at the depth of the object's top at the grasp
 centre, so that ``width_m = width_px * depth / f`` recovers the contact distance.
 
-numpy + trimesh only (no simulator).
+The geometry is :mod:`.solids`, the projection :mod:`.projection`. numpy + trimesh only (no
+simulator).
 """
 
 from __future__ import annotations
@@ -40,7 +41,16 @@ from dataclasses import dataclass
 import numpy as np
 import trimesh
 
-from mvp_tasks.sensors.camera import project
+from mvp_tasks.perception.train.solids import (
+    BinSpec,
+    HeightMap,
+    Solid,
+    inside_any_part,
+    make_solid,
+    pose_matrix,
+    ray_exit,
+    scene_height_map,
+)
 
 
 @dataclass(frozen=True)
@@ -91,37 +101,6 @@ class LabelConfig:
 
 
 @dataclass(frozen=True)
-class BinSpec:
-    """The bin the pile lies in: a square of ``inner_m`` centred at the origin, floor z = 0.
-
-    Defaults: ClutterBin-v1's bin (``ClutterBinEnv.BIN_*``; pass them from the task, as
-    scripts/make_grasp_dataset.py does, since this module does not import the simulator).
-    """
-
-    inner_m: float = 0.30
-    wall_height_m: float = 0.05
-    margin_m: float = 0.02  # the height map reaches this far beyond the inner square
-
-
-@dataclass(frozen=True)
-class Solid:
-    """One object in the world: a union of P convex parts, padded to F planes each.
-
-    ``normals`` (P, F, 3) and ``offsets`` (P, F): inside part p iff n . x <= d for all its
-    planes (padding planes are n = 0, d = 1); ``triangles`` (T, 3, 3) with outward
-    ``triangle_normals`` (T, 3); ``vertices`` (V, 3); ``part_bounds`` (P, 2, 3) each part's
-    axis-aligned box (min, max).
-    """
-
-    normals: np.ndarray
-    offsets: np.ndarray
-    triangles: np.ndarray
-    triangle_normals: np.ndarray
-    vertices: np.ndarray
-    part_bounds: np.ndarray
-
-
-@dataclass(frozen=True)
 class WorldGrasps:
     """Top-down grasps in the world frame, M of them (struct of arrays).
 
@@ -156,86 +135,6 @@ class WorldGrasps:
 # ----------------------------------------------------------------------------- geometry
 
 
-def pose_matrix(pose: np.ndarray) -> np.ndarray:
-    """4 x 4 transform of a pose [x, y, z, qw, qx, qy, qz]."""
-    p = np.asarray(pose, dtype=np.float64)
-    w, x, y, z = p[3:7] / np.linalg.norm(p[3:7])
-    T = np.eye(4)
-    T[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                 [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                 [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
-    T[:3, 3] = p[:3]
-    return T
-
-
-def make_solid(parts: Sequence[trimesh.Trimesh], transform: np.ndarray) -> Solid:
-    """A :class:`Solid` from convex part meshes (object frame) moved by ``transform`` (4 x 4)."""
-    R, t = transform[:3, :3], transform[:3, 3]
-    planes, triangles, tri_normals, vertices = [], [], [], []
-    for part in parts:
-        v = np.asarray(part.vertices, dtype=np.float64) @ R.T + t
-        tri = v[np.asarray(part.faces)]
-        n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-        norm = np.linalg.norm(n, axis=1)
-        ok = norm > 1e-12
-        tri, n = tri[ok], n[ok] / norm[ok, None]
-        d = np.einsum("ij,ij->i", n, tri[:, 0])
-        flip = n @ v.mean(0) > d  # orient outwards: the centroid is inside a convex part
-        n[flip], d[flip] = -n[flip], -d[flip]
-        plane = np.unique(np.round(np.c_[n, d], 9), axis=0)
-        planes.append(plane)
-        triangles.append(tri)
-        tri_normals.append(n)
-        vertices.append(v)
-    width = max(len(p) for p in planes)
-    normals = np.zeros((len(planes), width, 3))
-    offsets = np.ones((len(planes), width))
-    for i, p in enumerate(planes):
-        normals[i, :len(p)], offsets[i, :len(p)] = p[:, :3], p[:, 3]
-    bounds = np.array([[v.min(0), v.max(0)] for v in vertices])
-    return Solid(normals, offsets, np.concatenate(triangles), np.concatenate(tri_normals),
-                 np.concatenate(vertices), bounds)
-
-
-def inside_any_part(solid: Solid, points: np.ndarray, margin_m: float = 0.0) -> np.ndarray:
-    """(K,) whether each point is inside some part by more than ``margin_m``."""
-    s = np.einsum("pfj,kj->kpf", solid.normals, points) - solid.offsets[None]
-    return np.any(np.max(s, axis=2) < -margin_m, axis=1)
-
-
-def ray_exit(solid: Solid, origins: np.ndarray, directions: np.ndarray, gap_m: float = 5e-4
-             ) -> tuple[np.ndarray, np.ndarray]:
-    """Where rays starting on the solid's surface and going into it first leave the union.
-
-    Returns (t (K,), outward normal at the exit (K, 3)); t = NaN where the ray never enters.
-    Gaps between parts narrower than ``gap_m`` are bridged.
-    """
-    ndir = np.einsum("pfj,kj->kpf", solid.normals, directions)
-    slack = solid.offsets[None] - np.einsum("pfj,kj->kpf", solid.normals, origins)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = slack / ndir
-    parallel = np.abs(ndir) < 1e-12
-    t_in = np.max(np.where(ndir < -1e-12, t, -np.inf), axis=2)
-    t_out_all = np.where(ndir > 1e-12, t, np.inf)
-    t_out = np.min(t_out_all, axis=2)
-    exit_plane = np.argmin(t_out_all, axis=2)
-    blocked = np.any(parallel & (slack < 0), axis=2)
-    valid = (t_in <= t_out) & (t_out > 1e-7) & ~blocked
-    end = np.full(len(origins), 1e-7)
-    for _ in range(solid.normals.shape[0]):
-        reach = np.max(np.where(valid & (t_in <= end[:, None] + gap_m), t_out, -np.inf), axis=1)
-        grown = np.maximum(end, reach)
-        if np.array_equal(grown, end):
-            break
-        end = grown
-    reached = valid & (t_in <= end[:, None] + gap_m)
-    part = np.argmax(np.where(reached, t_out, -np.inf), axis=1)
-    k = np.arange(len(origins))
-    normal = solid.normals[part, exit_plane[k, part]]
-    hit = reached.any(axis=1) & np.isfinite(end) & (end > 1e-6)
-    return np.where(hit, end, np.nan), normal
-
-
 def sample_surface(solid: Solid, rng: np.random.Generator, config: LabelConfig
                    ) -> tuple[np.ndarray, np.ndarray]:
     """Area-weighted surface points and their outward normals, on the union's boundary."""
@@ -250,84 +149,6 @@ def sample_surface(solid: Solid, rng: np.random.Generator, config: LabelConfig
     normals = solid.triangle_normals[face]
     boundary = ~inside_any_part(solid, points + 5e-4 * normals)
     return points[boundary], normals[boundary]
-
-
-@dataclass(frozen=True)
-class HeightMap:
-    """The highest geometry over each cell of a square grid (z up), walls and floor included.
-
-    ``top`` (H, W): the height; ``owner`` (H, W): which solid is the top (-1: floor or wall);
-    ``second`` (H, W): the highest of the others, so :meth:`heights_with_others` can leave one
-    object out. Cell (i, j) covers x in x0 + [j, j + 1) * cell, y in y0 + [i, i + 1) * cell.
-    Points off the grid read the border cell (the wall: the grid reaches beyond it).
-    """
-
-    top: np.ndarray
-    owner: np.ndarray
-    second: np.ndarray
-    x0: float
-    y0: float
-    cell_m: float
-
-    def cells(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Cell indices (i, j) of points, clipped to the grid (whose border is the wall)."""
-        h, w = self.top.shape
-        j = np.clip(((xy[..., 0] - self.x0) * (1.0 / self.cell_m)).astype(np.int64), 0, w - 1)
-        i = np.clip(((xy[..., 1] - self.y0) * (1.0 / self.cell_m)).astype(np.int64), 0, h - 1)
-        return i, j
-
-    def heights(self, xy: np.ndarray) -> np.ndarray:
-        i, j = self.cells(xy)
-        return self.top[i, j]
-
-    def heights_with_others(self, xy: np.ndarray, solid_index: np.ndarray
-                            ) -> tuple[np.ndarray, np.ndarray]:
-        """(all heights, heights with solid ``solid_index`` left out); the index broadcasts
-        against xy[..., 0]."""
-        i, j = self.cells(xy)
-        top = self.top[i, j]
-        return top, np.where(self.owner[i, j] == solid_index, self.second[i, j], top)
-
-
-def part_heights(normals: np.ndarray, offsets: np.ndarray, xy: np.ndarray) -> np.ndarray:
-    """(K,) the top of one convex part (planes (F, 3), (F,)) above each xy; -inf off it."""
-    nz = normals[:, 2]
-    rest = offsets[None] - xy @ normals[:, :2].T  # inside: nz * z <= rest
-    up, down, side = nz > 1e-9, nz < -1e-9, np.abs(nz) <= 1e-9
-    top = np.min(rest[:, up] / nz[up], axis=1, initial=np.inf)
-    bottom = np.max(rest[:, down] / nz[down], axis=1, initial=-np.inf)
-    hit = np.all(rest[:, side] >= 0, axis=1) & (top >= bottom) & np.isfinite(top)
-    return np.where(hit, top, -np.inf)
-
-
-def scene_height_map(solids: Sequence[Solid], bin_spec: BinSpec, cell_m: float) -> HeightMap:
-    """The :class:`HeightMap` of a pile: floor at 0, walls outside the bin's inner square."""
-    half = bin_spec.inner_m / 2 + bin_spec.margin_m
-    n = int(np.ceil(2 * half / cell_m))
-    x0 = y0 = -half
-    centres = x0 + (np.arange(n) + 0.5) * cell_m
-    wall = (np.abs(centres)[:, None] > bin_spec.inner_m / 2) | (np.abs(centres)[None] > bin_spec.inner_m / 2)
-    top = np.where(wall, bin_spec.wall_height_m, 0.0)
-    second = top.copy()
-    owner = np.full((n, n), -1, np.int64)
-    for k, solid in enumerate(solids):
-        own = np.full((n, n), -np.inf)
-        for p, bounds in enumerate(solid.part_bounds):
-            lo = np.clip(np.floor((bounds[0, :2] - x0) / cell_m).astype(int), 0, n - 1)
-            hi = np.clip(np.floor((bounds[1, :2] - x0) / cell_m).astype(int), 0, n - 1)
-            jj, ii = np.meshgrid(np.arange(lo[0], hi[0] + 1), np.arange(lo[1], hi[1] + 1))
-            h = part_heights(solid.normals[p], solid.offsets[p], np.c_[centres[jj.ravel()], centres[ii.ravel()]])
-            own[ii, jj] = np.maximum(own[ii, jj], h.reshape(ii.shape))
-        # vertices too, so that features thinner than a cell are not missed
-        vj = np.floor((solid.vertices[:, 0] - x0) / cell_m).astype(int)
-        vi = np.floor((solid.vertices[:, 1] - y0) / cell_m).astype(int)
-        ok = (vi >= 0) & (vi < n) & (vj >= 0) & (vj < n)
-        np.maximum.at(own, (vi[ok], vj[ok]), solid.vertices[ok, 2])
-        higher = own > top
-        second = np.where(higher, top, np.maximum(second, own))
-        owner = np.where(higher, k, owner)
-        top = np.where(higher, own, top)
-    return HeightMap(top, owner, second, x0, y0, cell_m)
 
 
 # ----------------------------------------------------------------------------- labels
@@ -413,13 +234,14 @@ def _bin_keys(object_index, centre_xy, angle, config: LabelConfig) -> np.ndarray
 
 
 def label_pile(parts: Sequence[Sequence[trimesh.Trimesh]], poses: np.ndarray, rng: np.random.Generator,
-               config: LabelConfig = LabelConfig(), bin_spec: BinSpec = BinSpec()) -> WorldGrasps:
+               config: LabelConfig = LabelConfig(), bin_spec: BinSpec | None = None) -> WorldGrasps:
     """Collision-free top-down antipodal grasps of a settled pile.
 
     ``parts[i]``: object i's convex parts in its own frame; ``poses`` (N, 7) [x, y, z, qw, qx,
     qy, qz] in the world (z up, floor at 0, bin centred at the origin). Leave out objects that
     are not in the bin. ``object_index`` of the result indexes ``parts``.
     """
+    bin_spec = BinSpec() if bin_spec is None else bin_spec
     solids = [make_solid(p, pose_matrix(q)) for p, q in zip(parts, np.asarray(poses).reshape(-1, 7))]
     hmap = scene_height_map(solids, bin_spec, config.height_map_cell_m)
     found = []
@@ -457,63 +279,3 @@ def label_pile(parts: Sequence[Sequence[trimesh.Trimesh]], poses: np.ndarray, rn
 # ----------------------------------------------------------------------------- images
 
 
-@dataclass(frozen=True)
-class ImageGrasps:
-    """World grasps seen in one image crop.
-
-    ``rows`` (M, 5) [center_row, center_col, angle_rad, width_px, length_px] in crop pixels
-    (GG-CNN conventions, see the module docstring); ``index`` (M,) into the world grasps;
-    ``pixel`` (M, 2) the centre (row, col) in the full image; ``depth_m`` (M,) the expected
-    z-depth of the object's top at the centre.
-    """
-
-    rows: np.ndarray
-    index: np.ndarray
-    pixel: np.ndarray
-    depth_m: np.ndarray
-
-    def take(self, mask: np.ndarray) -> ImageGrasps:
-        return ImageGrasps(self.rows[mask], self.index[mask], self.pixel[mask], self.depth_m[mask])
-
-
-def project_grasps(grasps: WorldGrasps, K: np.ndarray, cam_to_world: np.ndarray, crop_row0: int,
-                   crop_col0: int, crop_size: int) -> ImageGrasps:
-    """Project grasps into a camera (OpenCV optical frame) and keep those centred in the crop.
-
-    The centre is the object's top above the contacts' midpoint; the angle and width come from
-    the two points half a width either side of it along the finger axis, the length from the
-    points half a jaw length either side across it.
-    """
-    s = grasps.surface_point_m
-    u = np.c_[np.cos(grasps.angle_rad), np.sin(grasps.angle_rad), np.zeros(len(grasps))]
-    v = np.c_[-u[:, 1], u[:, 0], np.zeros(len(grasps))]
-    hw, hl = grasps.width_m[:, None] / 2, grasps.jaw_length_m[:, None] / 2
-    pts = np.stack([s, s - hw * u, s + hw * u, s - hl * v, s + hl * v], axis=1)
-    rc, z = project(pts, K, cam_to_world, return_depth=True)
-    d = rc[:, 2] - rc[:, 1]
-    angle = np.mod(np.arctan2(-d[:, 0], d[:, 1]), np.pi)
-    width = np.linalg.norm(d, axis=1)
-    length = np.linalg.norm(rc[:, 4] - rc[:, 3], axis=1)
-    r, c = rc[:, 0, 0] - crop_row0, rc[:, 0, 1] - crop_col0
-    inside = (np.all(z > 0, axis=1) & (np.round(r) >= 0) & (np.round(r) < crop_size)
-              & (np.round(c) >= 0) & (np.round(c) < crop_size) & (width > 0) & (length > 0))
-    rows = np.c_[r, c, angle, width, length][inside]
-    return ImageGrasps(rows, np.flatnonzero(inside), rc[inside, 0], z[inside, 0])
-
-
-def visible(image_grasps: ImageGrasps, depth_m: np.ndarray, tolerance_m: float = 0.01,
-            window_px: int = 2) -> np.ndarray:
-    """(M,) whether each grasp centre is seen: the median valid depth in a (2w+1)^2 window at
-    the centre pixel is within ``tolerance_m`` of the object's top there (False if no depth)."""
-    h, w = depth_m.shape
-    r = np.round(image_grasps.pixel[:, 0]).astype(np.int64)
-    c = np.round(image_grasps.pixel[:, 1]).astype(np.int64)
-    off = np.arange(-window_px, window_px + 1)
-    rr = np.clip(r[:, None, None] + off[None, :, None], 0, h - 1)
-    cc = np.clip(c[:, None, None] + off[None, None, :], 0, w - 1)
-    patch = depth_m[rr, cc].reshape(len(r), (2 * window_px + 1) ** 2)
-    ok = np.isfinite(patch).any(axis=1)
-    measured = np.full(len(r), np.nan)
-    if ok.any():
-        measured[ok] = np.nanmedian(patch[ok], axis=1)
-    return ok & (np.abs(measured - image_grasps.depth_m) <= tolerance_m)

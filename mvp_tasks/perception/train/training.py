@@ -4,9 +4,9 @@ As GG-CNN (Morrison et al., RSS 2018, Sec. IV-C): the loss is the sum of the mea
 errors of the four outputs (Q, cos 2phi, sin 2phi, width / 150), optimised with Adam; an
 epoch is a fixed number of batches (the authors' ``batches_per_epoch``) so its cost does
 not grow with the data. With ``quality_activation="sigmoid"`` the quality term is a log-loss
-instead (:func:`loss_terms`). Validation uses held-out *shards* (whole scenes) and reports the
+instead (:func:`.losses.loss_terms`). Validation uses held-out *shards* (whole scenes) and reports the
 loss and the rectangle IoU-accuracy of the top quality peak, computed after the same
-post-processing as at inference.
+post-processing as at inference (:mod:`.evaluation`).
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
-import torch.nn.functional as F
+from torch.utils.data import DataLoader
 
 from mvp_tasks.perception.networks import (
     NETWORKS,
@@ -27,16 +27,10 @@ from mvp_tasks.perception.networks import (
     build_network,
     check_quality_activation,
 )
-from mvp_tasks.perception.preprocessing import invalid_mask, postprocess
 from mvp_tasks.perception.runtime import autocast, check_precision, retain_freed_memory
 from mvp_tasks.perception.train.dataset import GraspShardDataset, list_shards, split_shards
-from mvp_tasks.perception.train.targets import (
-    GRASP_OUTCOMES,
-    GraspRect,
-    classify_grasp,
-    detect_grasps,
-    grasp_matches,
-)
+from mvp_tasks.perception.train.evaluation import evaluate, held_out_metrics, validation_split
+from mvp_tasks.perception.train.losses import init_quality_prior, loss_terms
 from mvp_tasks.perception.weights import WeightCard, load_weights, save_weights
 
 log = logging.getLogger(__name__)
@@ -128,7 +122,7 @@ class TrainConfig:
     batches_per_epoch: int | None = 100
     lr: float = 1e-3
     lr_schedule: str = "constant"
-    positive_weight: float = 1.0
+    positive_weight: float = 10.0
     val_fraction: float = 0.2
     max_val_images: int | None = 200
     augment: bool = True
@@ -180,150 +174,10 @@ class EpochLog:
     lr: float
 
 
-def loss_terms(pred: torch.Tensor, target: torch.Tensor, positive_weight: float = 1.0,
-               quality_activation: str = "none") -> dict[str, torch.Tensor]:
-    """GG-CNN's loss: one mean squared error per output channel.
-
-    ``positive_weight`` > 1 weighs the pixels inside labelled grasps (target quality 1)
-    that much more than the rest (1: GG-CNN's plain MSE). In cluttered bins only ~3 % of
-    pixels are positive and plain MSE sits for thousands of steps at the all-zero map.
-    The weighted MSE's optimum quality is w p / (1 + (w - 1) p) for a pixel that is a grasp
-    with probability p: it crowds the likely grasps near 1, and a linear head overshoots 1.
-
-    ``quality_activation="sigmoid"``: ``pred``'s quality is a probability and its term is
-    the unweighted binary cross-entropy (log-loss), whose optimum is p itself; the other
-    three terms stay as above.
-    """
-    if positive_weight == 1.0:
-        terms = {name: F.mse_loss(pred[:, i], target[:, i]) for i, name in enumerate(OUTPUT_CHANNELS)}
-    else:
-        weight = 1.0 + (positive_weight - 1.0) * target[:, 0]
-        weight = weight / weight.mean()
-        terms = {name: (weight * (pred[:, i] - target[:, i]) ** 2).mean()
-                 for i, name in enumerate(OUTPUT_CHANNELS)}
-    if quality_activation == "sigmoid":
-        terms["quality"] = F.binary_cross_entropy(pred[:, 0].clamp(1e-6, 1 - 1e-6), target[:, 0])
-    return terms
-
-
-def init_quality_prior(net: torch.nn.Module, positive_fraction: float) -> float:
-    """Set the quality head's bias to the log-odds of ``positive_fraction`` (a sigmoid head
-    then starts at the base rate, as RetinaNet's prior init: Lin et al., ICCV 2017); the bias."""
-    p = float(np.clip(positive_fraction, 1e-4, 0.5))
-    bias = float(np.log(p / (1.0 - p)))
-    heads = [m for m in net.heads.modules() if isinstance(m, torch.nn.Conv2d)]
-    with torch.no_grad():
-        heads[0].bias[0] = bias
-    return bias
-
-
 def _epoch_indices(n: int, count: int, rng: np.random.Generator) -> np.ndarray:
     """``count`` indices over ``n`` images: whole shuffled passes, then part of one."""
     passes = -(-count // n)
     return np.concatenate([rng.permutation(n) for _ in range(passes)])[:count]
-
-
-def _forward_batches(net: torch.nn.Module | None, data: GraspShardDataset, indices: np.ndarray,
-                     batch_size: int):
-    """Yield (image indices, raw float32 outputs (B, 4, S, S) tensor, targets tensor) on
-    unaugmented images ``indices``, with ``net`` in eval mode and no gradients; training mode
-    after. The forward runs in float32 unless the caller is in a bfloat16 ``autocast``.
-    ``net=None``: the targets stand in for the outputs, which scores the labels themselves
-    (the metric's ceiling on these images: a network that reproduced its targets exactly)."""
-    if net is not None:
-        net.eval()
-    try:
-        with torch.inference_mode():
-            for start in range(0, len(indices), batch_size):
-                batch = [int(i) for i in indices[start:start + batch_size]]
-                items = [data[i] for i in batch]
-                y = torch.stack([it[1] for it in items])
-                if net is None:
-                    yield batch, y, y
-                    continue
-                x = torch.stack([it[0] for it in items]).contiguous(memory_format=torch.channels_last)
-                yield batch, net(x).float(), y
-    finally:
-        if net is not None:
-            net.train()
-
-
-def top_grasps(raw: np.ndarray, data: GraspShardDataset, index: int, num_peaks: int = 1) -> list[GraspRect]:
-    """The best ``num_peaks`` grasps of image ``index`` from its raw outputs (4, S, S), after
-    GG-CNN's post-processing, best first."""
-    maps = postprocess(raw, invalid_mask(data.depth_m[index]), width_scale_px=data.width_scale_px)
-    return detect_grasps(maps.quality, maps.angle_rad, maps.width_px, num_peaks=num_peaks)
-
-
-def _score(net: torch.nn.Module | None, data: GraspShardDataset, indices: np.ndarray, batch_size: int,
-           num_peaks: int = 1) -> tuple[float, list[tuple[int, list[GraspRect], list[GraspRect]]]]:
-    """(mean loss over ``indices``, (index, labels, best ``num_peaks`` grasps) of each labelled
-    image) in one forward pass."""
-    losses, scored = [], []
-    activation = getattr(net, "quality_activation", "none")
-    for batch, out, y in _forward_batches(net, data, indices, batch_size):
-        losses.append(float(sum(loss_terms(out, y, quality_activation=activation).values())) * len(batch))
-        raw = out.contiguous().numpy()
-        for k, i in enumerate(batch):
-            labels = data.labels(i)
-            if labels:
-                scored.append((i, labels, top_grasps(raw[k], data, i, num_peaks)))
-    return sum(losses) / max(len(indices), 1), scored
-
-
-def evaluate(net: torch.nn.Module | None, data: GraspShardDataset, indices: np.ndarray,
-             batch_size: int) -> tuple[float, float, int]:
-    """(mean loss, IoU-accuracy, images scored) on unaugmented images ``indices``.
-
-    The accuracy counts images with at least one label; the top grasp after GG-CNN's
-    post-processing must match one of them (IoU > 0.25, angle within 30 degrees).
-    """
-    loss, scored = _score(net, data, indices, batch_size)
-    hits = sum(bool(found) and grasp_matches(found[0], labels) for _, labels, found in scored)
-    return loss, (hits / len(scored) if scored else float("nan")), len(scored)
-
-
-def _gripper_jaw_hit(data: GraspShardDataset, index: int, labels: list[GraspRect],
-                     found: list[GraspRect]) -> bool:
-    """Whether image ``index``'s top grasp, drawn with the gripper's jaw at its own depth
-    (:meth:`~.dataset.GraspShardDataset.gripper_jaw_px`), matches a label."""
-    if not found:
-        return False
-    top = found[0]
-    jaw = data.gripper_jaw_px(index, top.center_row, top.center_col)
-    return grasp_matches(replace(top, length_px=jaw), labels)
-
-
-def miss_breakdown(net: torch.nn.Module | None, data: GraspShardDataset, indices: np.ndarray, batch_size: int,
-                   num_peaks: int = 5) -> dict:
-    """Why the top grasps miss, on the labelled images among ``indices`` (one forward pass;
-    ``net=None`` scores the target maps instead, see :func:`_forward_batches`).
-
-    Returns ``loss`` (:func:`evaluate`'s), ``outcomes``
-    (:data:`~mvp_tasks.perception.train.targets.GRASP_OUTCOMES` -> count; ``no_grasp`` for images
-    with no peak over the threshold), ``top_k_accuracy`` (some of the best ``num_peaks``
-    grasps matches), ``iou_accuracy_label_jaw`` (the top grasp scored with the labels' jaw,
-    ``grasp_matches(..., jaw="label")``), ``iou_accuracy_gripper_jaw`` (the top grasp drawn
-    with the gripper's jaw at its own depth, as the labels are drawn:
-    :meth:`~.dataset.GraspShardDataset.gripper_jaw_px`; None where the shards do not record
-    the camera), ``images`` (the labelled image indices) and
-    ``per_image`` (the top grasp's outcome of each). ``outcomes["hit"] / len(images)`` is
-    :func:`evaluate`'s IoU-accuracy.
-    """
-    loss, scored = _score(net, data, indices, batch_size, num_peaks)
-    images = [i for i, _, _ in scored]
-    per_image = [classify_grasp(found[0], labels) if found else "no_grasp" for _, labels, found in scored]
-    top_k_hits = sum(any(grasp_matches(g, labels) for g in found) for _, labels, found in scored)
-    label_jaw_hits = sum(bool(found) and grasp_matches(found[0], labels, jaw="label")
-                         for _, labels, found in scored)
-    gripper_jaw_hits = (sum(_gripper_jaw_hit(data, i, labels, found) for i, labels, found in scored)
-                        if all(data.knows_gripper_jaw(i) for i in images) else None)
-    counts = {name: per_image.count(name) for name in (*GRASP_OUTCOMES, "no_grasp")}
-    share = (lambda hits: hits / len(images)) if images else (lambda hits: float("nan"))
-    return {"loss": loss, "outcomes": counts, "top_k": num_peaks,
-            "top_k_accuracy": share(top_k_hits), "iou_accuracy_label_jaw": share(label_jaw_hits),
-            "iou_accuracy_gripper_jaw": None if gripper_jaw_hits is None else share(gripper_jaw_hits),
-            "images": images, "per_image": per_image}
 
 
 def _card(config: TrainConfig, train: GraspShardDataset, val: GraspShardDataset,
@@ -398,10 +252,9 @@ def train(config: TrainConfig) -> dict:
         train_data.set_epoch(epoch)
         order = _epoch_indices(len(train_data), per_epoch, rng)
         sums = dict.fromkeys(OUTPUT_CHANNELS, 0.0)
-        for start in range(0, len(order), config.batch_size):
-            items = [train_data[int(i)] for i in order[start:start + config.batch_size]]
-            x = torch.stack([it[0] for it in items]).contiguous(memory_format=torch.channels_last)
-            y = torch.stack([it[1] for it in items])
+        # in the process (the augmentation's stream is the dataset's), batches in ``order``'s order
+        for x, y in DataLoader(train_data, batch_size=config.batch_size, sampler=order.tolist()):
+            x = x.contiguous(memory_format=torch.channels_last)
             with autocast(config.precision):
                 out = net(x)
             terms = loss_terms(out.float(), y, config.positive_weight, config.quality_activation)
@@ -413,7 +266,7 @@ def train(config: TrainConfig) -> dict:
             optimiser.step()
             step += 1
             for name, value in terms.items():
-                sums[name] += value.detach().item() * len(items)
+                sums[name] += value.detach().item() * len(x)
         train_losses = {k: v / len(order) for k, v in sums.items()}
         val_loss, val_acc, scored = evaluate(net, val_data, val_idx, config.batch_size)
         entry = EpochLog(epoch, sum(train_losses.values()), train_losses, val_loss, val_acc,
@@ -465,34 +318,3 @@ def check_continuation(config: TrainConfig, parent: WeightCard, held_out: list[s
                          f"val_fraction as its run")
 
 
-def validation_split(n: int, max_val_images: int | None, rng: np.random.Generator
-                     ) -> tuple[np.ndarray, np.ndarray]:
-    """(scored every epoch, test) indices of ``n`` held-out images.
-
-    With ``max_val_images`` < n, a seeded subset is scored every epoch (and picks the best
-    checkpoint); the rest test that best checkpoint once, free of the selection's bias.
-    """
-    if max_val_images is None or n <= max_val_images:
-        return np.arange(n), np.zeros(0, np.int64)
-    val_idx = np.sort(rng.choice(n, max_val_images, replace=False))
-    return val_idx, np.setdiff1d(np.arange(n), val_idx)
-
-
-def card_validation_split(card: WeightCard, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """(selection, test) indices of the ``n`` held-out images of ``card``'s run, as its
-    :func:`train` drew them: :func:`validation_split` is the first draw of the run's seeded
-    generator."""
-    return validation_split(n, card.training.get("max_val_images"),
-                            np.random.default_rng(card.training.get("seed", 0)))
-
-
-def held_out_metrics(net: torch.nn.Module | None, data: GraspShardDataset, indices: np.ndarray,
-                     batch_size: int, prefix: str = "test") -> dict:
-    """Card metrics of ``net`` on images ``indices``: ``<prefix>_loss``, ``_iou_accuracy``,
-    ``_images_scored`` (the labelled ones)."""
-    return card_metrics(prefix, *evaluate(net, data, indices, batch_size))
-
-
-def card_metrics(prefix: str, loss: float, accuracy: float, scored: int) -> dict:
-    """``{<prefix>_loss, <prefix>_iou_accuracy, <prefix>_images_scored}``."""
-    return {f"{prefix}_loss": loss, f"{prefix}_iou_accuracy": accuracy, f"{prefix}_images_scored": scored}
