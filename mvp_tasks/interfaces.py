@@ -6,11 +6,15 @@ every consumer of these types.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
+
+if TYPE_CHECKING:  # the arm's result types; annotations only, so no import cycle
+    from mvp_tasks.arm.clearance import ExecutableChoice, HeightField
+    from mvp_tasks.arm.outcome import FollowResult, GraspOutcome
 
 #: The Panda hand's maximum opening between the fingers, metres.
 PANDA_MAX_OPENING_M = 0.08
@@ -145,3 +149,77 @@ class GraspMap(Protocol):
     def observation_count(self) -> np.ndarray:
         """(J, K) observations per cell."""
         ...
+
+
+@runtime_checkable
+class PickingArm(Protocol):
+    """The arm the pick loop drives (``arm.panda.PandaArm``): its wrist camera reaches at a
+    commanded velocity, then it executes a grasp. Positions are world metres (z up)."""
+
+    speed_mps: float
+    control_period_s: float
+    grasp_width_margin_m: float
+
+    @property
+    def camera_xyz(self) -> np.ndarray:
+        """The wrist camera's optical centre."""
+        ...
+
+    @property
+    def sim_time_s(self) -> float:
+        """Simulated seconds since ``move_to_start``."""
+        ...
+
+    def reseed(self, seed: int) -> None:
+        """Restart the start jitter's stream (a new pile)."""
+        ...
+
+    def move_to_start(self) -> None:
+        """Put the camera at the (jittered) start of a reach; resets ``sim_time_s``."""
+        ...
+
+    def follow(self, velocity_xyz_mps, yaw_rate_radps: float = 0.0, dt_s: float | None = None
+               ) -> FollowResult:
+        """Move the camera at this velocity (and turn the wrist) for one control step."""
+        ...
+
+    def yaw_rate_toward(self, angle_rad: float) -> float:
+        """The wrist's turn rate toward a grasp angle about world z."""
+        ...
+
+    def walls(self, heights_m: np.ndarray | None = None, origin_xy=(0.0, 0.0), cell_m: float = 0.005
+              ) -> HeightField:
+        """The bin's walls and floor, plus an observed surface, as the hand's clearance sees them."""
+        ...
+
+    def choose_grasp(self, candidates: Iterable[Grasp], surface: HeightField, grasp_depth_m: float,
+                     min_grip_depth_m: float) -> ExecutableChoice | None:
+        """The first candidate the hand can execute over ``surface`` (or the best, marked not)."""
+        ...
+
+    def opening_for(self, grasp: Grasp) -> float:
+        """The fingers' opening for ``grasp``."""
+        ...
+
+    def execute_grasp(self, grasp: Grasp, surface: HeightField | None = None,
+                      yaw_rad: float | None = None) -> GraspOutcome:
+        """Pre-grasp, descend, close, lift and deliver; whether the drop bin got the object."""
+        ...
+
+
+@runtime_checkable
+class PickBins(Protocol):
+    """What the pick loop asks the task about its bins (``tasks.clutter_bin.ClutterBinEnv``,
+    through ``env.unwrapped``)."""
+
+    BIN_INNER_M: float
+    objects: list
+
+    def count_objects_in_bin(self) -> int:
+        """Objects resting inside the pick bin."""
+        ...
+
+    def count_objects_in_drop_bin(self) -> int:
+        """Objects delivered: inside the drop bin."""
+        ...
+

@@ -24,12 +24,11 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from mvp_tasks.arm.panda import PandaArm
 from mvp_tasks.experiment.judge import match_ground_truth, wall_margin_m
 from mvp_tasks.experiment.metrics import summarize
 from mvp_tasks.experiment.observation import to_world
 from mvp_tasks.experiment.results import ResultsFile, read_results, write_json_atomic
-from mvp_tasks.interfaces import GraspMap, GraspPredictor, ViewpointPolicy
+from mvp_tasks.interfaces import GraspMap, GraspPredictor, PickingArm, ViewpointPolicy
 from mvp_tasks.tasks import read_wrist_frame
 from mvp_tasks.tasks.ground_truth import SceneGroundTruth
 from mvp_tasks.validation import check_bool, check_in_range, check_int
@@ -101,11 +100,12 @@ class ExperimentSettings:
 
 @dataclass
 class PickWorld:
-    """Everything one attempt touches: the env, the four plugins and the simulator's ground truth
-    (the object under each grasp, and the judge's grasps)."""
+    """Everything one attempt touches: the env (``env.unwrapped`` is a ``PickBins``), the four
+    plugins and the simulator's ground truth (the object under each grasp, and the judge's
+    grasps)."""
 
     env: gym.Env
-    arm: PandaArm
+    arm: PickingArm
     predictor: GraspPredictor
     grid: GraspMap
     policy: ViewpointPolicy

@@ -404,3 +404,19 @@ def test_map_config_composes_and_instantiates(path):
         assert grid.shape == (68, 68)
         assert (grid.spec.quality_bins, grid.spec.angle_bins, grid.spec.prior_count) == (10, 18, 1.0)
         assert grid.spec.center_xy == (0.0, 0.0)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_grid_map_bins_as_the_np_unique_reference_does(seed):
+    """Frames of 90,000 points (NaN depth, points beyond the grid) against the authors' binning."""
+    from grid_map_reference import ReferenceGridMap, check_same, synthetic_detection
+
+    rng = np.random.default_rng(seed)
+    spec = GridSpec()
+    grid, ref = GridMap(spec), ReferenceGridMap(spec)
+    for camera in ([0.01, -0.005, 0.35], [0.12, 0.1, 0.3], [-0.15, 0.0, 0.45]):  # the last two overhang the grid
+        detection = synthetic_detection(rng, np.array(camera))
+        grid.add_observation(*detection)
+        ref.add_observation(*detection)
+        check_same(grid, ref)
+    np.testing.assert_allclose(np.nan_to_num(grid.mean_width()), ref.width_sum / np.maximum(ref.count, 1))

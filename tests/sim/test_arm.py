@@ -235,3 +235,10 @@ def test_the_wrist_turns_toward_a_grasp_angle_while_reaching(env, arm):
         assert arm.follow([0.0, 0.0, -0.05], arm.yaw_rate_toward(target))
     error = np.mod(arm.hand_yaw_rad - target + np.pi / 2, np.pi) - np.pi / 2
     assert abs(error) < 0.02
+
+
+def test_the_panda_and_the_task_meet_the_pick_loops_contracts(env, arm):
+    from mvp_tasks.interfaces import PickBins, PickingArm
+
+    assert isinstance(arm, PickingArm) and not isinstance(object(), PickingArm)
+    assert isinstance(env.unwrapped, PickBins)
