@@ -1,40 +1,42 @@
 """IoU-accuracy of a GG-CNN checkpoint on grasp shards (scripts/make_grasp_dataset.py).
 
-    python scripts/eval_ggcnn.py --data-dir data/grasps_v1                 # shipped default
-    python scripts/eval_ggcnn.py --data-dir data/grasps_v1 --weights mvp_tasks/perception/weights/ggcnn_clutter.pt
-    python scripts/eval_ggcnn.py --data-dir data/grasps_v1 --images all \\
-        --weights ../shared/reference/ggcnn_cornell_keras/<file>.hdf5       # the authors' GG-CNN
+    python scripts/eval_ggcnn.py data_dir=data/grasps_v1                 # shipped default
+    python scripts/eval_ggcnn.py data_dir=data/grasps_v1 weights=mvp_tasks/perception/weights/ggcnn_clutter.pt
+    python scripts/eval_ggcnn.py data_dir=data/grasps_v1 images=all \\
+        weights=../shared/reference/ggcnn_cornell_keras/<file>.hdf5       # the authors' GG-CNN
 
-``--images``:
+``images``:
 - ``test`` (default): the checkpoint's held-out shards (its card's ``val_shards``) less the
   subset its training scored every epoch to pick the best one; an unbiased figure;
-- ``val``: that subset; ``held_out``: both; ``all``: every shard in ``--data-dir``
+- ``val``: that subset; ``held_out``: both; ``all``: every shard in ``data_dir``
   (for weights trained elsewhere, such as the authors').
 
-Prints one JSON object. ``--breakdown`` adds why the top grasps miss (``classify_grasp``:
+Prints one JSON object. ``breakdown=true`` adds why the top grasps miss (``classify_grasp``:
 poor overlap, wrong angle, or off every label), the top-5 accuracy, the accuracy per
 camera-height band, and the accuracy with the predicted rectangle drawn with the gripper's
-jaw as the labels are (``<images>_iou_accuracy_gripper_jaw``). ``--precision bf16`` runs the
+jaw as the labels are (``<images>_iou_accuracy_gripper_jaw``). ``precision=bf16`` runs the
 forward passes in bfloat16 autocast, as ``perception.precision=bf16`` does at inference.
-``--oracle`` scores the images' own target maps instead of the network's outputs (through the
+``oracle=true`` scores the images' own target maps instead of the network's outputs (through the
 same post-processing and peak search): the metric's ceiling on these labels, what a network
-that reproduced its training targets exactly would score. ``--weights`` then only names the
+that reproduced its training targets exactly would score. ``weights`` then only names the
 card whose test images to use; the loss, 0 by construction, is left out.
-``--write-card`` records the ``test`` figures in the checkpoint's card (what
+``write_card=true`` records the ``test`` figures in the checkpoint's card (what
 ``scripts/train_ggcnn.py`` does at the end of a run).
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from dataclasses import replace
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import torch
+from omegaconf import OmegaConf
 
+from mvp_tasks.cli import ToolError, run_tool
 from mvp_tasks.perception.runtime import PRECISIONS, autocast
 from mvp_tasks.perception.train.dataset import GraspShardDataset, list_shards
 from mvp_tasks.perception.train.evaluation import (
@@ -44,34 +46,31 @@ from mvp_tasks.perception.train.evaluation import (
     miss_breakdown,
 )
 from mvp_tasks.perception.weights import card_path, default_weights_path, load_weights, save_weights
+from mvp_tasks.validation import check_bool, check_choice, check_int
 
 IMAGES = ("test", "val", "held_out", "all")
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--data-dir", required=True, help="folder of grasp shards (*.npz)")
-    parser.add_argument("--weights", default=str(default_weights_path()),
-                        help="a .pt checkpoint with its .json card, or a Keras .hdf5")
-    parser.add_argument("--images", default="test", choices=IMAGES)
-    parser.add_argument("--batch-size", type=int, default=8)
-    parser.add_argument("--threads", type=int, default=2)
-    parser.add_argument("--precision", default="fp32", choices=PRECISIONS,
-                        help="arithmetic of the forward passes (default: fp32)")
-    parser.add_argument("--breakdown", action="store_true",
-                        help="also say why the top grasps miss, the top-5 accuracy and the accuracy per camera height")
-    parser.add_argument("--oracle", action="store_true",
-                        help="score the target maps instead of the network: the labels' own ceiling")
-    parser.add_argument("--write-card", action="store_true",
-                        help="record the test figures in the checkpoint's card (.pt only)")
-    args = parser.parse_args(argv)
+    return run_tool("eval_ggcnn", __doc__, evaluate, argv)
+
+
+def evaluate(cfg) -> int:
+    args = SimpleNamespace(**OmegaConf.to_container(cfg, resolve=True))
+    args.weights = args.weights or str(default_weights_path())
+    check_choice("images", args.images, IMAGES)
+    check_choice("precision", args.precision, PRECISIONS)
+    check_int("batch_size", args.batch_size, 1)
+    check_int("threads", args.threads, 1)
+    for name in ("breakdown", "oracle", "write_card"):
+        check_bool(name, getattr(args, name))
     if args.write_card and args.images != "test":
-        parser.error(f"--write-card records test figures: needs --images test, got {args.images!r}")
+        raise ToolError(f"write_card=true records test figures: needs images=test, got {args.images!r}")
     if args.write_card and args.precision != "fp32":
-        parser.error(f"--write-card records the fp32 figures training records: needs --precision "
-                     f"fp32, got {args.precision!r}")
+        raise ToolError(f"write_card=true records the fp32 figures training records: needs precision=fp32, "
+                        f"got {args.precision!r}")
     if args.write_card and args.oracle:
-        parser.error("--write-card records the checkpoint's figures: it cannot go with --oracle")
+        raise ToolError("write_card=true records the checkpoint's figures: it cannot go with oracle=true")
     torch.set_num_threads(args.threads)
 
     net, card = load_weights(args.weights)
@@ -83,12 +82,12 @@ def main(argv: list[str] | None = None) -> int:
     else:
         held = card.data.get("val_shards")
         if not held:
-            parser.error(f"--images {args.images}: the card of {args.weights} lists no held-out "
-                         f"shards (data.val_shards); use --images all")
+            raise ToolError(f"images={args.images}: the card of {args.weights} lists no held-out "
+                            f"shards (data.val_shards); use images=all")
         missing = sorted(set(held) - set(shards))
         if missing:
-            parser.error(f"--data-dir {args.data_dir} lacks {len(missing)} held-out shards of "
-                         f"this checkpoint, e.g. {missing[0]}: it was trained on other data")
+            raise ToolError(f"data_dir={args.data_dir} lacks {len(missing)} held-out shards of "
+                            f"this checkpoint, e.g. {missing[0]}: it was trained on other data")
         paths = [shards[name] for name in held]
     data = GraspShardDataset(paths, augment=False)
     if args.images == "all":
@@ -98,7 +97,7 @@ def main(argv: list[str] | None = None) -> int:
         indices = {"test": test_idx, "val": val_idx,
                    "held_out": np.arange(len(data))}[args.images]
     if not len(indices):
-        parser.error(f"--images {args.images}: no images (the training scored every held-out one)")
+        raise ToolError(f"images={args.images}: no images (the training scored every held-out one)")
     with autocast(args.precision):
         if args.breakdown:  # one forward pass gives both the figures and the breakdown
             report = breakdown(net, data, paths, indices, args.batch_size)
@@ -112,7 +111,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.oracle:
         metrics.pop(f"{args.images}_loss")
     result = {"weights": args.weights, "network": card.network, "images": args.images,
-              "scored": "target maps (--oracle)" if args.oracle else "network outputs",
+              "scored": "target maps (oracle=true)" if args.oracle else "network outputs",
               "precision": args.precision, "shards": len(paths),
               "images_evaluated": int(len(indices)), **metrics}
     if args.breakdown:
@@ -121,7 +120,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.write_card:
         path = Path(args.weights)
         if path.suffix != ".pt":
-            parser.error(f"--write-card needs a .pt checkpoint, got {path.name}")
+            raise ToolError(f"write_card=true needs a .pt checkpoint, got {path.name}")
         save_weights(net, path, replace(card, metrics={**card.metrics, **metrics}))
         print(f"wrote {card_path(path)}", file=sys.stderr)
     return 0

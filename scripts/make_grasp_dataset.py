@@ -1,17 +1,17 @@
 """Render a GG-CNN training set from ClutterBin-v1 piles, labelled from object geometry.
 
-    OMP_NUM_THREADS=1 python scripts/make_grasp_dataset.py --out data/grasps_v1 --piles 240 \
-        --views-per-pile 20 --seed 0      # 4800 images, ~7 min on one core, 1.2 GB
+    OMP_NUM_THREADS=1 python scripts/make_grasp_dataset.py out=data/grasps_v1 piles=240 \
+        views_per_pile=20 seed=0          # 4800 images, ~7 min on one core, 1.2 GB
 
 For each pile (``env.reset(seed=first_pile_seed + i)``) the collision-free top-down antipodal
 grasps are found once from the settled object meshes (:mod:`mvp_tasks.perception.train.labels`);
-then (:mod:`mvp_tasks.perception.train.rendering`) the wrist camera is moved by IK to ``--views-per-pile`` random viewpoints (height
+then (:mod:`mvp_tasks.perception.train.rendering`) the wrist camera is moved by IK to ``views_per_pile`` random viewpoints (height
 uniform in [z_min, z_max], optical centre anywhere over the bin, random yaw, looking straight
 down), the depth is rendered through the sensor model, the centre 300 x 300 crop (GG-CNN's
 pre-processing crop, no resize) is kept, and every grasp whose centre lands in the crop and
 is not occluded is projected into it in GG-CNN's conventions (see the labels module).
 
-Output, in ``--out``: one compressed shard per ``--shard-size`` piles, ``shard_NNNNN.npz``, in
+Output, in ``out``: one compressed shard per ``shard_size`` piles, ``shard_NNNNN.npz``, in
 the format of :mod:`mvp_tasks.perception.train.dataset` (``depth_m``, ``grasps``,
 ``metadata_json``) plus ``pile_seed`` (N,) int64 and ``camera_height_m`` (N,) float32 per
 image; each shard is written to a temporary name and renamed when complete. ``meta.json``
@@ -20,7 +20,6 @@ holds the recipe, counts and timings. The same arguments give the same arrays.
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import platform
@@ -28,49 +27,46 @@ import sys
 import time
 from dataclasses import asdict
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
+from omegaconf import OmegaConf
 
+from mvp_tasks.cli import run_tool
 from mvp_tasks.perception.preprocessing import centre_crop
 from mvp_tasks.perception.train.dataset import SHARD_FORMAT, GraspShard
 from mvp_tasks.perception.train.labels import LabelConfig
 from mvp_tasks.perception.train.rendering import ViewSampling, render_pile
 from mvp_tasks.perception.train.solids import BinSpec
+from mvp_tasks.validation import (
+    check_bool,
+    check_choice,
+    check_in_range,
+    check_int,
+    check_nonnegative,
+)
 
 CROP_SIZE = 300
 
 
-def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--out", required=True, type=Path, help="output folder (created)")
-    p.add_argument("--piles", type=int, default=80, help="number of piles (scenes)")
-    p.add_argument("--views-per-pile", type=int, default=20, help="images rendered per pile")
-    p.add_argument("--seed", type=int, default=0, help="seed of viewpoints and label sampling")
-    p.add_argument("--first-pile-seed", type=int, default=1_000_000,
-                   help="pile i is env.reset(seed=first_pile_seed + i); the default keeps training "
-                        "piles apart from the small seeds experiments use")
-    p.add_argument("--shard-size", type=int, default=1, help="piles per shard (shards hold whole piles)")
-    p.add_argument("--sensor", choices=("d435", "ideal"), default="d435", help="depth sensor model")
-    p.add_argument("--num-objects", type=int, default=20, help="objects per pile")
-    p.add_argument("--min-height-m", type=float, default=0.2, help="lowest camera height (z_min)")
-    p.add_argument("--max-height-m", type=float, default=0.5, help="highest camera height (z_max)")
-    p.add_argument("--xy-margin-m", type=float, default=0.02,
-                   help="the camera's xy ranges over the bin's inner square grown by this")
-    p.add_argument("--max-yaw-deg", type=float, default=60.0, help="camera yaw about world z, +-")
-    p.add_argument("--occlusion-tolerance-m", type=float, default=0.01,
-                   help="a grasp centre is visible when the depth there is within this of the object's top")
-    p.add_argument("--resume", action="store_true", help="keep shards already in --out")
-    p.add_argument("--threads", type=int, default=1, help="torch / OpenCV threads")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    args = p.parse_args(argv)
-    checks = [("--piles", args.piles >= 1), ("--views-per-pile", args.views_per_pile >= 1),
-              ("--shard-size", args.shard_size >= 1), ("--num-objects", 1 <= args.num_objects <= 60),
-              ("--min-height-m", 0.1 <= args.min_height_m <= args.max_height_m),
-              ("--max-height-m", args.max_height_m <= 0.8), ("--threads", args.threads >= 1),
-              ("--max-yaw-deg", 0 <= args.max_yaw_deg <= 180)]
-    for name, ok in checks:
-        if not ok:
-            p.error(f"{name}: value {getattr(args, name[2:].replace('-', '_'))} is out of range")
+def parse_args(cfg) -> SimpleNamespace:
+    """The tool's config, checked: a namespace of its keys (``out`` a Path)."""
+    args = SimpleNamespace(**OmegaConf.to_container(cfg, resolve=True))
+    args.out = Path(args.out)
+    for name in ("piles", "views_per_pile", "shard_size", "threads"):
+        check_int(name, getattr(args, name), 1)
+    check_int("seed", args.seed, 0)
+    check_int("first_pile_seed", args.first_pile_seed, 0)
+    check_int("num_objects", args.num_objects, 1)
+    check_in_range("num_objects", args.num_objects, 1, 60)
+    check_choice("sensor", args.sensor, ("d435", "ideal"))
+    check_in_range("max_height_m", args.max_height_m, 0.1, 0.8, "m")
+    check_in_range("min_height_m", args.min_height_m, 0.1, args.max_height_m, "m")
+    check_nonnegative("xy_margin_m", args.xy_margin_m)
+    check_in_range("max_yaw_deg", args.max_yaw_deg, 0.0, 180.0, "deg")
+    check_nonnegative("occlusion_tolerance_m", args.occlusion_tolerance_m)
+    check_bool("resume", args.resume)
+    check_bool("progress", args.progress)
     return args
 
 
@@ -89,7 +85,7 @@ def write_shard_atomic(path: Path, depth_m: np.ndarray, grasps: np.ndarray, pile
     tmp.replace(path)
 
 
-def recipe(args: argparse.Namespace, config: LabelConfig, bin_spec: BinSpec) -> dict:
+def recipe(args: SimpleNamespace, config: LabelConfig, bin_spec: BinSpec) -> dict:
     return {"generator": "scripts/make_grasp_dataset.py", "task": "ClutterBin-v1", "sensor": args.sensor,
             "num_objects": args.num_objects, "piles": args.piles, "views_per_pile": args.views_per_pile,
             "first_pile_seed": args.first_pile_seed, "camera_height_m": [args.min_height_m, args.max_height_m],
@@ -98,8 +94,13 @@ def recipe(args: argparse.Namespace, config: LabelConfig, bin_spec: BinSpec) -> 
             "labels": asdict(config), "bin": asdict(bin_spec)}
 
 
-def main(argv: list[str] | None = None) -> dict:
-    args = parse_args(argv)
+def main(argv: list[str] | None = None) -> int:
+    return run_tool("make_grasp_dataset", __doc__, lambda cfg: make_dataset(cfg) and 0, argv)
+
+
+def make_dataset(cfg) -> dict:
+    """Render the dataset the config describes; returns what ``meta.json`` holds."""
+    args = parse_args(cfg)
     import gymnasium as gym
     import torch
     from tqdm import tqdm
@@ -128,7 +129,7 @@ def main(argv: list[str] | None = None) -> dict:
     timing = {"reset_s": 0.0, "labels_s": 0.0, "render_s": 0.0, "write_s": 0.0}
     shards, skipped = [], []
     n_shards = -(-args.piles // args.shard_size)
-    bar = tqdm(total=args.piles, unit="pile", disable=args.no_progress, file=sys.stderr)
+    bar = tqdm(total=args.piles, unit="pile", disable=not args.progress, file=sys.stderr)
     for s in range(n_shards):
         seeds = [args.first_pile_seed + i for i in range(s * args.shard_size,
                                                          min((s + 1) * args.shard_size, args.piles))]
@@ -230,4 +231,4 @@ def _write_meta(out: Path, args, the_recipe: dict, shards: list, skipped: list, 
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

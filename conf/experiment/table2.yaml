@@ -1,7 +1,7 @@
 # @package _global_
 # The paper's Table II grid (Morrison et al. 2019): MVP over gamma and the four baselines,
 # every row on the same piles.  python scripts/run.py experiment=table2 [experiment.piles=N]
-# then: python scripts/report.py multirun/<date>/<time>
+# then: python scripts/report.py source=multirun/<date>/<time>
 defaults:
   - default@experiment
   - override /hydra/launcher: local_parallel

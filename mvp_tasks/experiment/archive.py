@@ -1,7 +1,7 @@
 """A table's runs in one compressed JSON-lines file: every run's config, piles and attempts.
 
-    python scripts/report.py multirun/DIR --archive          # also writes DIR/records.jsonl.gz
-    python scripts/report.py DIR/records.jsonl.gz --out NEW  # the same tables, from the archive
+    python scripts/report.py source=multirun/DIR archive=true        # also writes DIR/records.jsonl.gz
+    python scripts/report.py source=DIR/records.jsonl.gz out=NEW     # the same tables, from the archive
 
 and with pandas: ``pd.read_json("records.jsonl.gz", lines=True).query("record == 'attempt'")``.
 

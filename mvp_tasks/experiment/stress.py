@@ -16,8 +16,6 @@ from pathlib import Path
 
 import numpy as np
 
-CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
-
 #: A body moving faster than this after the settle has exploded.
 EXPLODED_SPEED_MPS = 5.0
 
@@ -86,23 +84,24 @@ def one_line(summary: dict) -> str:
 _env = None
 
 
-def build_env(overrides: list[str]):
-    """The ClutterBin-v1 env of the Hydra config with ``overrides`` (ideal depth: nothing renders)."""
-    from hydra import compose, initialize_config_dir
+def build_env(world: dict):
+    """The ClutterBin-v1 env of ``world``, the ``task`` and ``objects`` groups' configs (ideal
+    depth: nothing renders)."""
+    from omegaconf import OmegaConf
 
     from mvp_tasks.experiment.app import _instantiate
+    from mvp_tasks.sensors.depth import IdealDepth
 
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        cfg = compose("config", overrides=["sensor=ideal", "output_dir=/tmp/mvp_stress", *overrides])
-    return _instantiate(cfg, "task", object_set=_instantiate(cfg, "objects"), sensor=_instantiate(cfg, "sensor"))
+    cfg = OmegaConf.create(world)
+    return _instantiate(cfg, "task", object_set=_instantiate(cfg, "objects"), sensor=IdealDepth())
 
 
-def _init_worker(overrides: list[str]) -> None:
+def _init_worker(world: dict) -> None:
     global _env
     import torch
 
     torch.set_num_threads(1)
-    _env = build_env(overrides)
+    _env = build_env(world)
 
 
 def _check_pile(job: tuple[int, int]) -> dict:
@@ -110,8 +109,9 @@ def _check_pile(job: tuple[int, int]) -> dict:
     return {"pile": pile, **settle_check(_env, seed)}
 
 
-def run_stress(overrides: list[str], piles: int, seed: int, workers: int, out: Path) -> dict:
-    """Settle piles 0 ... ``piles`` - 1 of ``seed`` over ``workers`` processes into ``out``
+def run_stress(world: dict, piles: int, seed: int, workers: int, out: Path) -> dict:
+    """Settle piles 0 ... ``piles`` - 1 of ``seed`` of the ``world`` (the ``task`` and ``objects``
+    groups' configs) over ``workers`` processes into ``out``
     (``piles.jsonl``, a line per pile as it comes, and ``summary.json``); a run into the same
     folder skips the piles already there. Returns the summary."""
     from mvp_tasks.experiment.pick_loop import ExperimentSettings
@@ -124,13 +124,13 @@ def run_stress(overrides: list[str], piles: int, seed: int, workers: int, out: P
         done = {r["pile"] for r in results.records}
         jobs = [(p, settings.pile_seed(p)) for p in settings.pile_indices if p not in done]
         if jobs:
-            with mp.get_context("spawn").Pool(min(workers, len(jobs)), _init_worker, (list(overrides),)) as pool:
+            with mp.get_context("spawn").Pool(min(workers, len(jobs)), _init_worker, (world,)) as pool:
                 for k, record in enumerate(pool.imap_unordered(_check_pile, jobs), 1):
                     results.append(record)
                     if k % 50 == 0 or k == len(jobs):
                         print(f"{len(done) + k}/{piles} piles", file=sys.stderr, flush=True)
         records = sorted((r for r in results.records if r["pile"] < piles), key=lambda r: r["pile"])
     summary = summarize_stress(records, time.perf_counter() - start)
-    summary.update(seed=seed, overrides=list(overrides), workers=workers)
+    summary.update(seed=seed, world=world, workers=workers)
     write_json_atomic(out / "summary.json", summary)
     return summary

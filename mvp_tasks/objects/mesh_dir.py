@@ -56,7 +56,7 @@ class MeshDirObjectSet:
     """Objects from two folders, one per category. Non-convex meshes go through CoACD (cached).
 
     Every mesh is read when a category is first sampled (cheap); only the meshes a pile samples
-    are decomposed, the first time they are (``scripts/prepare_objects.py DIR`` fills the cache
+    are decomposed, the first time they are (``scripts/prepare_objects.py folders=[DIR]`` fills the cache
     ahead, in parallel). ``on_bad_mesh``: a mesh that cannot be read, is empty or degenerate, or
     that CoACD decomposes into slivers only, raises naming the file ("error") or is left out with
     a warning ("skip").

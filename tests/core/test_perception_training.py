@@ -121,21 +121,21 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
     assert card["metrics"]["test_iou_accuracy"] in (0.0, 1.0)
 
     # scripts/eval_ggcnn.py re-derives the same test images from the card, and scores them alike
-    evaluate = [sys.executable, str(REPO / "scripts" / "eval_ggcnn.py"), f"--data-dir={data}",
-                f"--weights={best}", "--threads=1"]
+    evaluate = [sys.executable, str(REPO / "scripts" / "eval_ggcnn.py"), f"data_dir={data}",
+                f"weights={best}", "threads=1"]
     done = subprocess.run(evaluate, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
     figures = json.loads(done.stdout)
     assert figures["test_images_scored"] == 1 and figures["images_evaluated"] == 1
     assert figures["test_iou_accuracy"] == card["metrics"]["test_iou_accuracy"]
     assert figures["test_loss"] == pytest.approx(card["metrics"]["test_loss"], rel=1e-6)
-    done = subprocess.run(evaluate + ["--images=all", "--breakdown"], capture_output=True, text=True, timeout=300)
+    done = subprocess.run(evaluate + ["images=all", "breakdown=true"], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
     figures = json.loads(done.stdout)
     assert figures["all_images_scored"] == 9
     outcomes = figures["breakdown"]["outcomes"]  # every labelled image once; hits = the accuracy
     assert sum(outcomes.values()) == 9
-    plain = subprocess.run(evaluate + ["--images=all"], capture_output=True, text=True, timeout=300)
+    plain = subprocess.run(evaluate + ["images=all"], capture_output=True, text=True, timeout=300)
     assert plain.returncode == 0, plain.stderr[-3000:]
     plain = json.loads(plain.stdout)  # the one-pass breakdown gives evaluate's figures
     assert outcomes["hit"] / 9 == pytest.approx(plain["all_iou_accuracy"])
@@ -144,26 +144,26 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
     assert figures["breakdown"]["top_k_accuracy"] >= figures["all_iou_accuracy"]
     assert 0.0 <= figures["breakdown"]["iou_accuracy_label_jaw"] <= 1.0
     assert figures["breakdown"]["iou_accuracy_gripper_jaw"] is None  # these shards record no camera
-    done = subprocess.run(evaluate + ["--images=val", "--write-card"], capture_output=True,
+    done = subprocess.run(evaluate + ["images=val", "write_card=true"], capture_output=True,
                           text=True, timeout=300)
-    assert done.returncode == 2 and "--write-card records test figures" in done.stderr
-    # --oracle scores the target maps: every box's own label is found, the network is not run
-    done = subprocess.run(evaluate + ["--images=all", "--breakdown", "--oracle"], capture_output=True,
+    assert done.returncode == 2 and "write_card=true records test figures" in done.stderr
+    # oracle=true scores the target maps: every box's own label is found, the network is not run
+    done = subprocess.run(evaluate + ["images=all", "breakdown=true", "oracle=true"], capture_output=True,
                           text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
     ceiling = json.loads(done.stdout)
-    assert ceiling["scored"] == "target maps (--oracle)" and "all_loss" not in ceiling
+    assert ceiling["scored"] == "target maps (oracle=true)" and "all_loss" not in ceiling
     assert ceiling["all_images_scored"] == 9 and ceiling["all_iou_accuracy"] == 1.0
     assert ceiling["breakdown"]["outcomes"]["hit"] == 9
     assert figures["scored"] == "network outputs"
-    done = subprocess.run(evaluate + ["--oracle", "--write-card"], capture_output=True, text=True, timeout=300)
-    assert done.returncode == 2 and "cannot go with --oracle" in done.stderr
+    done = subprocess.run(evaluate + ["oracle=true", "write_card=true"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2 and "cannot go with oracle=true" in done.stderr
 
     # scripts/average_checkpoints.py: the mean of the run's epochs, scored as training scores
-    average = [sys.executable, str(REPO / "scripts" / "average_checkpoints.py"), f"--run-dir={run_dir}",
-               "--threads=1", "--bn-batches=2"]
+    average = [sys.executable, str(REPO / "scripts" / "average_checkpoints.py"), f"run_dir={run_dir}",
+               "threads=1", "bn_batches=2"]
     mean_path = tmp_path / "mean.pt"
-    done = subprocess.run(average + ["--epochs=1-9", f"--output={mean_path}"], capture_output=True,
+    done = subprocess.run(average + ["epochs=1-9", f"output={mean_path}"], capture_output=True,
                           text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
     summary = json.loads(done.stdout)
@@ -172,8 +172,8 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
     mean_card = json.loads(mean_path.with_suffix(".json").read_text())
     assert mean_card["training"]["averaged_epochs"] == [1] and mean_card["training"]["bn_batches"] == 2
     assert mean_card["metrics"]["test_loss"] == pytest.approx(summary["test_loss"])
-    for bad, message in (("--epochs=9-1", "FIRST <= LAST"), ("--epochs=5-9", "no checkpoints")):
-        done = subprocess.run(average + [bad, f"--output={mean_path}"], capture_output=True, text=True,
+    for bad, message in (("epochs=9-1", "FIRST <= LAST"), ("epochs=5-9", "no checkpoints")):
+        done = subprocess.run(average + [bad, f"output={mean_path}"], capture_output=True, text=True,
                               timeout=300)
         assert done.returncode == 2 and message in done.stderr, done.stderr
 

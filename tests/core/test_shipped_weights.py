@@ -86,7 +86,7 @@ def test_bf16_inference_agrees_with_fp32_on_the_shipped_resunet():
     assert bf16.quality.dtype == np.float32 and bf16.quality.shape == ref.quality.shape
     assert not np.array_equal(bf16.quality, ref.quality)  # it did run in bfloat16
     # bfloat16 keeps 8 bits of mantissa: 0.08 at most here (a logit near 0, where the sigmoid is
-    # steepest), and it moves 5 of 2,359 held-out hits (scripts/eval_ggcnn.py --precision bf16)
+    # steepest), and it moves 5 of 2,359 held-out hits (scripts/eval_ggcnn.py precision=bf16)
     assert np.abs(bf16.quality - ref.quality).max() < 0.1
     assert np.argmax(bf16.quality) == np.argmax(ref.quality)
     with pytest.raises(ValueError, match=r"precision must be one of \['fp32', 'bf16', 'auto'\], got 'fp16'"):

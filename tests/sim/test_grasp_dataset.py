@@ -12,17 +12,17 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))
 import make_grasp_dataset  # noqa: E402
 
+from mvp_tasks.cli import tool_config  # noqa: E402
 from mvp_tasks.perception.train.dataset import GraspShardDataset, list_shards, read_shard  # noqa: E402
 
-ARGS = ["--piles", "1", "--views-per-pile", "2", "--num-objects", "3", "--seed", "0",
-        "--first-pile-seed", "5", "--no-progress"]
+ARGS = ["piles=1", "views_per_pile=2", "num_objects=3", "seed=0", "first_pile_seed=5", "progress=false"]
 
 
 @pytest.fixture(scope="module")
 def two_runs(tmp_path_factory):
     a, b = tmp_path_factory.mktemp("a"), tmp_path_factory.mktemp("b")
-    meta = make_grasp_dataset.main(["--out", str(a), *ARGS])
-    make_grasp_dataset.main(["--out", str(b), *ARGS])
+    meta = make_grasp_dataset.make_dataset(tool_config("make_grasp_dataset", [f"out={a}", *ARGS]))
+    assert make_grasp_dataset.main([f"out={b}", *ARGS]) == 0
     return a, b, meta
 
 

@@ -38,14 +38,15 @@ def test_a_folder_is_prepared_and_its_bad_meshes_named(tmp_path, capsys, monkeyp
     trimesh.Trimesh(flat, [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]], process=False).export(folder / "flat.obj")
     cache = tmp_path / "cache"
     main = _prepare_main()
-    args = [str(folder), "--cache-dir", str(cache), "--jobs", "2", "--decomposition", str(FAST).replace("'", '"')]
+    knobs = ",".join(f"{k}:{v}" for k, v in FAST.items())
+    args = [f"folders=[{folder}]", f"cache_dir={cache}", "jobs=2", f"decomposition={{{knobs}}}"]
     assert main(args) == 0
     out = capsys.readouterr()
     assert "1 of 3 meshes prepared" in out.out and "2 bad: " in out.out
     assert "empty.obj" in out.out and "flat.obj" in out.out
     assert "BAD" in out.out and "empty mesh" in out.out and "degenerate mesh (flat" in out.out  # a line per mesh
     assert len(list((cache / "coacd").glob("*.npz"))) == 1  # the torus, ready for objects=mesh_dir
-    assert main([*args, "--strict"]) == 1
+    assert main([*args, "strict=true"]) == 1
     assert "(cached)" in capsys.readouterr().out
 
     # a run reads the prepared torus from the cache, CoACD is not called, the bad ones are skipped
