@@ -1,8 +1,5 @@
-"""Viewpoint policies (mvp_tasks.planning): MVP and the three baselines, and their configs.
-
-The reach is simulated as the pick loop runs it: at each 10 Hz step, observe if asked, then
-position += v * 0.1 m/s * 0.1 s until ``command`` returns None.
-"""
+"""The MVP policy (mvp_tasks.planning.mvp): E[I], the exploration cost, gamma; and every
+controller's bad parameters and configs. The baselines are in test_baselines.py."""
 
 from __future__ import annotations
 
@@ -26,45 +23,6 @@ from mvp_tasks.planning.mvp import (
 )
 
 CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
-STEP_M = 0.1 * 0.1  # speed x control period
-START = np.array([0.0, 0.0, 0.5])
-
-
-def _scene_quality(x, y):
-    """A deterministic 'pile': two good grasp spots on a mediocre background."""
-    return 0.3 + 0.6 * np.exp(-((x - 0.05) ** 2 + (y + 0.04) ** 2) / (2 * 0.01**2)) + 0.5 * np.exp(
-        -((x + 0.06) ** 2 + (y - 0.05) ** 2) / (2 * 0.015**2)
-    )
-
-
-def _observe_from(grid: GridMap, camera_xyz, rng, pixels=40):
-    """A coarse synthetic detection of the footprint below the camera."""
-    half = 0.5 * footprint_width_m(camera_xyz[2], math.radians(58.0))
-    u = np.linspace(-half, half, pixels)
-    x, y = np.meshgrid(camera_xyz[0] + u, camera_xyz[1] + u, indexing="ij")
-    x, y = x.ravel(), y.ravel()
-    q = np.clip(_scene_quality(x, y) + rng.normal(0, 0.1, x.size), 0, 1)
-    pts = np.stack([x, y, np.full(x.size, 0.03)], axis=1)
-    grid.add_observation(pts, q, rng.uniform(0, np.pi, x.size), np.full(x.size, 0.04))
-
-
-def _reach(policy, grid, start=START, max_steps=400, rng=None):
-    """Run one reach; returns (positions, velocities, views)."""
-    rng = np.random.default_rng(0) if rng is None else rng
-    policy.reset(start)
-    position = np.array(start, dtype=float)
-    positions, velocities, views = [position.copy()], [], 0
-    for _ in range(max_steps):
-        if policy.wants_observation(position):
-            views += 1
-            _observe_from(grid, position, rng)
-        v = policy.command(grid, position)
-        if v is None:
-            return np.array(positions), np.array(velocities).reshape(-1, 3), views
-        velocities.append(v)
-        position = position + v * STEP_M
-        positions.append(position.copy())
-    raise AssertionError(f"{type(policy).__name__} did not finish in {max_steps} steps")
 
 
 # ------------------------------------------------------------------------------------- E[I]
@@ -253,130 +211,6 @@ def test_mvp_stops_within_half_a_step_of_z_min(patch_grid):
     policy = MVPPolicy(gamma=0.1)
     assert policy.command(patch_grid, np.array([0.0, 0.0, 0.2049])) is None
     assert policy.command(patch_grid, np.array([0.0, 0.0, 0.2051])) is not None
-
-
-# ------------------------------------------------------------------------ every policy
-POLICIES = {
-    "mvp_gamma_0": lambda: MVPPolicy(gamma=0.0),
-    "mvp_gamma_0.1": lambda: MVPPolicy(gamma=0.1),
-    "mvp_gamma_0.7": lambda: MVPPolicy(gamma=0.7),
-    "no_exploration": NoExplorationPolicy,
-    "fixed_25": lambda: FixedSpiralPolicy(25),
-    "fixed_50": lambda: FixedSpiralPolicy(50),
-    "single_view": SingleViewPolicy,
-}
-
-
-@pytest.mark.parametrize("name", list(POLICIES))
-def test_every_step_is_unit_speed_and_the_reach_ends_at_z_min(name):
-    policy = POLICIES[name]()
-    assert isinstance(policy, ViewpointPolicy)
-    grid = GridMap(GridSpec())
-    positions, velocities, views = _reach(policy, grid)
-    np.testing.assert_allclose(np.linalg.norm(velocities, axis=1), 1.0, rtol=0, atol=1e-12)
-    assert np.all(velocities[:, 2] < 0)  # always descending
-    assert views == policy.viewpoints >= 1
-    if name == "single_view":
-        assert len(velocities) == 0 and views == 1
-    else:
-        assert positions[-1, 2] == pytest.approx(0.2, abs=0.5 * STEP_M)
-        assert np.all(positions[:, 2] > 0.2 - STEP_M)
-    if name.startswith(("mvp", "no_exploration")):
-        assert views == len(positions)  # one view per control step
-    policy.reset(START)
-    assert policy.viewpoints == 0
-
-
-@pytest.mark.parametrize("n_views", [1, 2, 25, 50, 52])
-def test_spiral_takes_exactly_n_views_and_ends_at_z_min(n_views):
-    policy = FixedSpiralPolicy(n_views)
-    positions, velocities, views = _reach(policy, GridMap(GridSpec()))
-    layout = policy.layout
-    assert views == policy.viewpoints == n_views
-    assert len(velocities) == layout.steps == 51
-    assert positions[-1, 2] == pytest.approx(0.2, abs=1e-12)
-    np.testing.assert_allclose(positions[-1, :2], layout.waypoints_xy[-1], atol=1e-3)
-    # A constant vertical share; the horizontal radius grows to ~radius_m over one turn.
-    np.testing.assert_allclose(velocities[:, 2], velocities[0, 2], atol=1e-12)
-    assert np.hypot(*positions[-1, :2]) == pytest.approx(0.12, rel=0.05)
-    angle = np.unwrap(np.arctan2(positions[1:, 1], positions[1:, 0]))  # from theta = 0 at the start
-    assert 0 < angle[0] < 1.0 and np.all(np.diff(angle) > 0)
-    assert angle[-1] == pytest.approx(2 * math.pi, abs=0.01)  # one turn
-
-
-def test_spiral_views_are_evenly_spaced_and_never_repeated():
-    policy = FixedSpiralPolicy(25)
-    policy.reset(START)
-    layout = policy.layout
-    steps = np.diff(layout.view_steps)
-    assert layout.view_steps[0] == 0 and layout.view_steps[-1] == layout.steps
-    assert set(steps) <= {2, 3} and len(set(layout.view_steps)) == 25
-    assert policy.wants_observation(START) is True
-    assert policy.wants_observation(START) is False  # same position: not again
-    assert policy.viewpoints == 1
-
-
-def test_spiral_is_laid_out_from_the_start_position():
-    policy = FixedSpiralPolicy(25)
-    start = np.array([0.03, -0.02, 0.45])
-    positions, _, views = _reach(policy, GridMap(GridSpec()), start=start)
-    assert views == 25
-    np.testing.assert_allclose(policy.layout.waypoints_xy[0], start[:2])
-    assert positions[-1, 2] == pytest.approx(0.2, abs=1e-12)
-
-
-def test_spiral_raises_when_the_path_is_too_short():
-    with pytest.raises(ValueError, match=r"n_views=53 does not fit.*at most 52 views"):
-        FixedSpiralPolicy(53)
-    policy = FixedSpiralPolicy(50)
-    with pytest.raises(ValueError, match="n_views=50 does not fit"):
-        policy.reset(np.array([0.0, 0.0, 0.3]))
-    with pytest.raises(RuntimeError, match="reset"):
-        FixedSpiralPolicy(25).command(None, START)
-
-
-def test_no_exploration_descends_toward_the_best_grasp():
-    policy = NoExplorationPolicy()
-    grid = GridMap(GridSpec())
-    policy.reset(START)
-    np.testing.assert_array_equal(policy.command(grid, START), [0.0, 0.0, -1.0])  # no grasp yet
-    _observe_grid_cell(grid, (0.0525, 0.0025), 0.9)
-    v = policy.command(grid, np.array([0.0, 0.0, 0.4]))
-    np.testing.assert_allclose(v[:2] / np.hypot(*v[:2]), [0.0525, 0.0025] / np.hypot(0.0525, 0.0025))
-    assert np.hypot(*v[:2]) == pytest.approx(math.hypot(0.0525, 0.0025) / 0.1)
-    above = policy.command(grid, np.array([0.0525, 0.0025, 0.3]))
-    np.testing.assert_allclose(above, [0.0, 0.0, -1.0], atol=1e-12)
-    far = policy.command(grid, np.array([-0.15, 0.0, 0.3]))  # capped: |v_z| >= 0.3
-    assert far[2] == pytest.approx(-0.3) and far[0] > 0
-
-
-def test_no_exploration_with_views_first_observes_only_at_the_start():
-    policy = NoExplorationPolicy(views="first")
-    policy.reset(START)
-    assert policy.wants_observation(START) is True
-    assert [policy.wants_observation(START - [0, 0, 0.01 * k]) for k in range(1, 5)] == [False] * 4
-    assert policy.viewpoints == 1
-    policy.reset(START)  # a new attempt observes again
-    assert policy.wants_observation(START) is True
-    everything = NoExplorationPolicy()
-    everything.reset(START)
-    assert all(everything.wants_observation(START) for _ in range(3)) and everything.viewpoints == 3
-    with pytest.raises(ValueError, match=r"views must be one of \['all', 'first'\], got 'last'"):
-        NoExplorationPolicy(views="last")
-
-
-def _observe_grid_cell(grid, xy, quality, times=50):
-    pts = np.tile([[xy[0], xy[1], 0.02]], (times, 1))
-    grid.add_observation(pts, np.full(times, quality), np.zeros(times), np.full(times, 0.03))
-
-
-def test_single_view_observes_once_then_stops():
-    policy = SingleViewPolicy()
-    policy.reset(START)
-    assert policy.wants_observation(START) is True
-    assert policy.command(GridMap(GridSpec()), START) is None
-    assert policy.wants_observation(START) is False
-    assert policy.viewpoints == 1
 
 
 # --------------------------------------------------------------------- bad parameters
