@@ -95,7 +95,11 @@ def recipe(args: SimpleNamespace, config: LabelConfig, bin_spec: BinSpec) -> dic
 
 
 def main(argv: list[str] | None = None) -> int:
-    return run_tool("make_grasp_dataset", __doc__, lambda cfg: make_dataset(cfg) and 0, argv)
+    def run(cfg) -> int:
+        make_dataset(cfg)
+        return 0
+
+    return run_tool("make_grasp_dataset", __doc__, run, argv)
 
 
 def make_dataset(cfg) -> dict:

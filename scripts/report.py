@@ -14,13 +14,13 @@ also writes records.jsonl.gz, every run's config, piles and attempts in one file
 from pathlib import Path
 
 from mvp_tasks.cli import ToolError, run_tool
-from mvp_tasks.experiment.archive import ARCHIVE_NAME, write_archive
+from mvp_tasks.experiment.archive import ARCHIVE_NAME, load_runs, write_archive
 from mvp_tasks.experiment.figures import (
     plot_paths_comparison,
     plot_success_rates,
     plot_time_vs_objects,
 )
-from mvp_tasks.experiment.report import find_runs, row_of, write_comparisons, write_table
+from mvp_tasks.experiment.report import row_of, rows_of, write_comparisons, write_table
 
 
 def report(cfg) -> int:
@@ -29,10 +29,8 @@ def report(cfg) -> int:
         raise ToolError(f"source={str(source)!r} is neither a folder nor a .jsonl.gz archive")
     if cfg.archive and not source.is_dir():
         raise ToolError("archive=true writes a folder's runs into one file: source must be a folder")
-    try:
-        runs = find_runs(source)
-    except ValueError as error:
-        raise ToolError(str(error)) from error
+    files = load_runs(source)  # read once: the rows and the archive come from the same runs
+    runs = rows_of(files)  # a ValueError names runs that are not shards of one row (printed by run_tool)
     if not runs:
         raise ToolError(f"source={str(source)!r}: no results.jsonl with attempts in it")
     out = Path(cfg.out) if cfg.out else (source if source.is_dir() else source.parent)
@@ -44,7 +42,7 @@ def report(cfg) -> int:
                plot_success_rates(runs, out / "success_rates.png")]
     print(md.read_text())
     print(comparisons.read_text())
-    archive = [write_archive(source, out / ARCHIVE_NAME, lambda c: row_of(c)[0])] if cfg.archive else []
+    archive = [write_archive(source, out / ARCHIVE_NAME, lambda c: row_of(c)[0], files)] if cfg.archive else []
     for path in (csv_path, *figures, *archive):
         print(f"wrote {path}")
     return 0

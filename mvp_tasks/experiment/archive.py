@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import gzip
 import json
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -45,14 +45,14 @@ def run_folders(root: Path) -> Iterator[RunFiles]:
         yield RunFiles(results.parent, config, records, read_results(results.parent / "piles.jsonl"))
 
 
-def write_archive(root: Path, out: Path, row_of) -> Path:
-    """Write every run under ``root`` into the gzip JSON-lines file ``out``; ``row_of(config)``
-    names a run's Table II row. Returns ``out``."""
+def write_archive(root: Path, out: Path, row_of, runs: Iterable[RunFiles] | None = None) -> Path:
+    """Write every run under ``root`` (``runs``, when the caller has read them already) into the
+    gzip JSON-lines file ``out``; ``row_of(config)`` names a run's Table II row. Returns ``out``."""
     root, out = Path(root), Path(out)
     tmp = out.with_name(f".{out.name}.tmp")
     # no name and mtime 0 in the header: the same runs give the same bytes
     with open(tmp, "wb") as raw, gzip.GzipFile(filename="", fileobj=raw, mode="wb", mtime=0) as f:
-        for run in run_folders(root):
+        for run in run_folders(root) if runs is None else runs:
             name, row = run.path.relative_to(root).as_posix(), row_of(run.config)
             lines = [{"record": "run", "run": name, "row": row, "config": run.config}]
             lines += [{"record": "pile", "run": name, "row": row, **p} for p in run.piles]
@@ -80,3 +80,9 @@ def read_archive(path: Path) -> list[RunFiles]:
                 raise ValueError(f"{path}, line {number}: record {kind!r} of run {name!r} is not a "
                                  f"'run' line or a 'pile' / 'attempt' line after its run's")
     return [run for run in runs.values() if run.records]
+
+
+def load_runs(source: Path) -> list[RunFiles]:
+    """The runs of a multirun folder (:func:`run_folders`) or of an archive (:func:`read_archive`)."""
+    source = Path(source)
+    return read_archive(source) if source.is_file() else list(run_folders(source))

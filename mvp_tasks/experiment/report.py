@@ -6,7 +6,7 @@ import csv
 from dataclasses import dataclass
 from pathlib import Path
 
-from mvp_tasks.experiment.archive import read_archive, run_folders
+from mvp_tasks.experiment.archive import RunFiles, load_runs
 from mvp_tasks.experiment.metrics import ATTEMPT_REASONS, NEAR_WALL_M, diagnose, summarize
 from mvp_tasks.experiment.statistics import (
     cleared_counts,
@@ -113,8 +113,11 @@ def find_runs(source: Path) -> list[Run]:
     """Every row of a multirun folder (the folders under it holding a results.jsonl with at least
     one attempt) or of an archive (``records.jsonl.gz``, :mod:`.archive`), the shards of a row
     merged (``merge_shards``), sorted as in Table II."""
-    source = Path(source)
-    files = read_archive(source) if source.is_file() else list(run_folders(source))
+    return rows_of(load_runs(source))
+
+
+def rows_of(files: list[RunFiles]) -> list[Run]:
+    """The Table II rows of runs already read (:func:`~.archive.load_runs`), as :func:`find_runs`."""
     runs = []
     for run in files:
         label, key = row_of(run.config)
