@@ -38,7 +38,9 @@ def finger_axis_world(angle_rad: np.ndarray, cam_to_world: np.ndarray) -> np.nda
 
 def mod_half_turn(angle_rad: np.ndarray) -> np.ndarray:
     """``np.mod(angle_rad, float32 pi)`` bit for bit for float32 angles in [-pi, pi] (what
-    ``arctan2`` returns), with arithmetic masks: ``np.mod`` takes ~1 ms for a 300 x 300 map."""
+    ``arctan2`` returns), with arithmetic masks: ``np.mod`` takes ~1 ms for a 300 x 300 map.
+    Its twin ``perception.preprocessing.wrap_angle_half_turn`` differs where float32 rounding
+    lands on pi (it gives 0, ``np.mod`` pi): each keeps the numbers its caller always had."""
     pi = np.float32(np.pi)
     return angle_rad + pi * (angle_rad < 0) - pi * (angle_rad >= pi)
 
