@@ -13,4 +13,6 @@ hydra:
   mode: MULTIRUN
   sweeper:
     params:
-      variant: mvp_g000,mvp_g005,mvp_g010,mvp_g020,mvp_g030,mvp_g040,mvp_g050,mvp_g060,mvp_g070,single_view,no_exploration,fixed_25,fixed_50
+      # longest first (the most views per pick), so that the parallel jobs end together rather
+      # than one long row running alone at the end; report.py orders the rows as the paper
+      variant: mvp_g010,mvp_g005,mvp_g020,mvp_g000,mvp_g050,mvp_g030,mvp_g040,fixed_50,mvp_g070,mvp_g060,no_exploration,fixed_25,single_view

@@ -1,7 +1,7 @@
 """Classify the simulator's contacts into what the arm cares about: fixtures struck, objects touched.
 
-Works on any list of contacts shaped like SAPIEN's (``c.bodies[i].entity.name``,
-``c.points[k].impulse``), so it imports nothing from the simulator itself.
+Works on any list of contacts shaped like SAPIEN's (hashable ``c.bodies[i]`` with
+``.entity.name``, ``c.points[k].impulse``), so it imports nothing from the simulator itself.
 """
 
 from __future__ import annotations
@@ -36,7 +36,10 @@ class ContactReading:
 
 
 class ContactMonitor:
-    """Sorts contacts by the entity names of the robot's links, its fingers, fixtures and objects."""
+    """Sorts contacts by the entity names of the robot's links, its fingers, fixtures and objects.
+
+    One monitor per scene: it remembers each body's name (``PandaArm`` builds a new one when a
+    reset rebuilds the scene)."""
 
     def __init__(self, robot_names, left_finger_name: str, right_finger_name: str, fixture_names,
                  object_names, touch_force_n: float = 0.1):
@@ -45,12 +48,23 @@ class ContactMonitor:
         self.left, self.right = left_finger_name, right_finger_name
         self.fixtures = frozenset(fixture_names)
         self.objects = {name: i for i, name in enumerate(object_names)}
+        # body -> its entity's name: a pile has ~160 contacts a step, and reading the names
+        # through the simulator's wrappers was most of the time of a reading
+        self._names: dict = {}
+
+    def _name(self, body) -> str:
+        name = self._names.get(body)
+        if name is None:
+            name = self._names[body] = body.entity.name
+        return name
 
     def read(self, contacts, dt_s: float) -> ContactReading:
         fixture_force, fixture_link, fixture_name, object_force = 0.0, "", "", 0.0
         left, right = set(), set()
+        name = self._name
         for c in contacts:
-            a, b = c.bodies[0].entity.name, c.bodies[1].entity.name
+            bodies = c.bodies
+            a, b = name(bodies[0]), name(bodies[1])
             if a in self.robot:
                 link, other = a, b
             elif b in self.robot:

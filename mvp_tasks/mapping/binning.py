@@ -59,7 +59,7 @@ class PointBinner:
         x0, y0 = spec.origin_xy
         ws = self._work
         # Binning runs in the maps' own precision (float32 maps stay float32); the sums and the
-        # points are float64. Mixed-precision ufuncs and add.at would take numpy's slow paths.
+        # scaled points are float64. Mixed-precision ufuncs and add.at would take numpy's slow paths.
         ft = np.result_type(q.dtype, a.dtype)
         if q.dtype != ft:
             q = _cast_into(ws.take("q", size, ft), q)
@@ -67,8 +67,6 @@ class PointBinner:
             a = _cast_into(ws.take("a", size, ft), a)
         if w.dtype != np.float64:
             w = _cast_into(ws.take("w", size, np.float64), w)
-        if pts.dtype != np.float64:
-            pts = _cast_into(ws.take("pts", 3 * size, np.float64).reshape(size, 3), pts)
         xyz = ws.take("xyz", 3 * size, np.float64).reshape(3, size)
         f = ws.take("f", size, ft)
         g = ws.take("g", size, ft)
@@ -84,8 +82,9 @@ class PointBinner:
         q_in_range = bool(q.min() >= 0.0 and q.max() <= 1.0)
         a_in_range = bool(a.min() >= 0.0 and a.max() < np.pi)
         w_finite = bool(np.isfinite(w.min()) and np.isfinite(w.max()))
-        # One strided read of the points, scaled to cell units on the way: contiguous rows
-        # x / cell, y / cell, z from here on.
+        # One strided read of the points (float32 ones cast on the way, exactly, at half the
+        # cost of a cast first), scaled to cell units: contiguous float64 rows x / cell,
+        # y / cell, z from here on.
         np.multiply(pts.T, self._xyz_scale, out=xyz)
         x, y, z = xyz
         with np.errstate(invalid="ignore", over="ignore"):

@@ -37,17 +37,23 @@ def read_wrist_frame(env) -> WristFrame:
     base.scene.update_render(update_sensors=True, update_human_render_cameras=False)
     camera.capture()
     # The minimal shader's position texture is int16 millimetres in the OpenGL camera frame.
-    position = camera.camera.get_picture("PositionSegmentation")[0][0]
-    depth_mm = -position[..., 2].cpu().numpy().astype(np.float32)
+    position = _sapien_camera(env).get_picture("PositionSegmentation")
+    depth_mm = -position[..., 2].astype(np.float32)
     depth = base.sensor.apply(np.where(depth_mm > 0, depth_mm / 1000.0, np.nan))
-    K = camera.camera.get_intrinsic_matrix()[0].cpu().numpy().astype(np.float64)
+    K = _sapien_camera(env).get_intrinsic_matrix().astype(np.float64)
     return WristFrame(depth_m=depth, K=K, cam_to_world=wrist_camera_pose(env), sim_time_s=base.sim_time_s)
 
 
 def wrist_camera_pose(env) -> np.ndarray:
     """The wrist camera's 4 x 4 pose in the world, OpenCV optical frame (z forward, x right, y down)."""
-    camera = env.unwrapped.scene.sensors["wrist_camera"].camera
-    return camera.get_model_matrix()[0].cpu().numpy().astype(np.float64) @ _GL_TO_CV
+    return _sapien_camera(env).get_model_matrix().astype(np.float64) @ _GL_TO_CV
+
+
+def _sapien_camera(env) -> sapien.render.RenderCameraComponent:
+    """The SAPIEN camera behind ManiSkill's wrist camera (one scene, simulated on the CPU).
+    Read directly, its pictures and matrices come as numpy arrays: ManiSkill's wrapper copies
+    each into a torch tensor first (0.5 ms of a 300 x 300 frame)."""
+    return env.unwrapped.scene.sensors["wrist_camera"].camera._render_cameras[0]
 
 
 def render_overview(env) -> np.ndarray:

@@ -107,8 +107,15 @@ def test_ik_path_follows_a_line_continuously():
     np.testing.assert_allclose(ik.forward(path[-1])[:3, 3], T1[:3, 3], atol=2e-4)
 
 
+class _Body:
+    """A contact's body as SAPIEN's: hashable, with ``entity.name``."""
+
+    def __init__(self, name: str) -> None:
+        self.entity = SimpleNamespace(name=name)
+
+
 def _contact(a, b, *impulses):
-    bodies = [SimpleNamespace(entity=SimpleNamespace(name=n)) for n in (a, b)]
+    bodies = [_Body(n) for n in (a, b)]
     return SimpleNamespace(bodies=bodies, points=[SimpleNamespace(impulse=np.asarray(i, float)) for i in impulses])
 
 
