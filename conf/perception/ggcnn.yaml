@@ -13,3 +13,4 @@ sigma_angle: 1.0
 sigma_width: 1.0
 precision: auto               # auto: bf16 where the CPU has AMX or AVX512-BF16, else fp32 | fp32 | bf16 (the forward pass in bfloat16 autocast)
 retain_heap: true             # keep freed memory in the heap (process-wide): ~2x faster frames
+trace: true                   # run the network traced (TorchScript): the same outputs as eager, ~1 ms a frame faster

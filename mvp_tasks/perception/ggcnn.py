@@ -25,6 +25,7 @@ Pipeline and numbers: Morrison, Corke, Leitner, RSS 2018 (GG-CNN) and ICRA 2019 
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -150,14 +151,16 @@ class GGCNNPredictor:
     it does not cast them at every frame; faster only where
     :func:`~.runtime.native_bf16`; the post-processing stays float32) or ``"auto"``
     (bf16 where the CPU has native bfloat16, else fp32: :func:`~.runtime.resolve_precision`);
-    ``self.precision`` is the one used.
+    ``self.precision`` is the one used. ``trace``: run the network traced with TorchScript,
+    once per input shape (the same outputs, ~1 ms a frame faster); false: eager.
     Weights load here, never at import; a missing file raises ``FileNotFoundError``.
     """
 
     def __init__(self, weights: str | None = None, network: str | None = None, crop_size: int = 300,
                  out_size: int = 300, num_threads: int | None = None, device: str = "cpu",
                  sigma_quality: float = 2.0, sigma_angle: float = 1.0,
-                 sigma_width: float = 1.0, retain_heap: bool = True, precision: str = "auto") -> None:
+                 sigma_width: float = 1.0, retain_heap: bool = True, precision: str = "auto",
+                 trace: bool = True) -> None:
         if network is not None and network not in NETWORKS:
             raise ValueError(f"network must be null or one of {sorted(NETWORKS)}, got {network!r}")
         if weights is None:
@@ -176,24 +179,24 @@ class GGCNNPredictor:
             raise ValueError(f"weights {path} are for network {card.network!r} but "
                              f"network={network!r}")
         self._configure(net, card, crop_size, out_size, num_threads, device,
-                        (sigma_quality, sigma_angle, sigma_width), retain_heap, str(path), precision)
+                        (sigma_quality, sigma_angle, sigma_width), retain_heap, str(path), precision, trace)
 
     @classmethod
     def from_network(cls, net: nn.Module, card: WeightCard | None = None, crop_size: int = 300,
                      out_size: int = 300, num_threads: int | None = None, device: str = "cpu",
                      sigmas: tuple[float, float, float] = (2.0, 1.0, 1.0),
-                     retain_heap: bool = True, precision: str = "auto") -> GGCNNPredictor:
+                     retain_heap: bool = True, precision: str = "auto", trace: bool = True) -> GGCNNPredictor:
         """A predictor around an in-memory network (e.g. random weights for benchmarks)."""
         self = cls.__new__(cls)
         card = card or WeightCard(network=getattr(net, "name", "ggcnn"), input_size=out_size,
                                   quality_activation=getattr(net, "quality_activation", "none"))
         self._configure(net, card, crop_size, out_size, num_threads, device, sigmas,
-                        retain_heap, None, precision)
+                        retain_heap, None, precision, trace)
         return self
 
     def _configure(self, net: nn.Module, card: WeightCard, crop_size: int, out_size: int,
                    num_threads: int | None, device: str, sigmas: tuple[float, float, float],
-                   retain_heap: bool, weights_path: str | None, precision: str) -> None:
+                   retain_heap: bool, weights_path: str | None, precision: str, trace: bool) -> None:
         for name, value in (("crop_size", crop_size), ("out_size", out_size)):
             if not isinstance(value, (int, np.integer)) or value <= 0:
                 raise ValueError(f"{name} must be a positive integer, got {value!r}")
@@ -219,6 +222,10 @@ class GGCNNPredictor:
         self.network = inference_network(net).to(self.device)
         if precision == "bf16":  # what the autocast would cast them to at every call
             self.network = self.network.to(torch.bfloat16)
+        if not isinstance(trace, bool):
+            raise ValueError(f"trace must be true or false, got {trace!r}")
+        self.trace = trace
+        self._traced: dict[tuple[int, ...], torch.jit.ScriptModule] = {}
         if retain_heap and self.device.type == "cpu":
             retain_freed_memory()
 
@@ -229,9 +236,26 @@ class GGCNNPredictor:
     def forward(self, depth_m: np.ndarray) -> np.ndarray:
         """Raw network outputs (4, H, W) for a pre-processed depth map (metres)."""
         x = torch.from_numpy(normalise_depth(depth_m))[None, None].to(self.device)
+        x = x.contiguous(memory_format=torch.channels_last)
         with torch.inference_mode(), autocast(self.precision):
-            out = self.network(x.contiguous(memory_format=torch.channels_last))[0]
+            out = (self._traced_network(x) if self.trace else self.network)(x)[0]
             return out.float().contiguous().cpu().numpy()
+
+    def _traced_network(self, x: torch.Tensor) -> torch.jit.ScriptModule:
+        """The network traced (TorchScript) for inputs shaped like ``x``, once per shape: the
+        same operators as the eager network, so the same outputs (``tests/core/test_ggcnn.py``),
+        without Python's call of each module (~1 ms of a 300 x 300 frame). Called inside the
+        forward pass's inference mode and autocast, which the trace records. torch 2.13 calls
+        ``torch.jit.trace`` deprecated (for ``torch.compile``, whose fused kernels would change
+        the outputs' last bits); ``trace=False`` runs the network eagerly."""
+        key = tuple(x.shape)
+        traced = self._traced.get(key)
+        if traced is None:
+            with warnings.catch_warnings():  # the input's shape check runs here, at tracing
+                warnings.simplefilter("ignore", torch.jit.TracerWarning)
+                warnings.filterwarnings("ignore", r"`torch\.jit\.trace", DeprecationWarning)
+                traced = self._traced[key] = torch.jit.trace(self.network, x, check_trace=False)
+        return traced
 
     def predict(self, depth_m: np.ndarray, K: np.ndarray) -> GraspPrediction:
         """Grasp maps for one depth image (metres, NaN or 0 where invalid).

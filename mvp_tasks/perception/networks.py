@@ -212,12 +212,13 @@ def activate_quality(net: nn.Module, out: torch.Tensor) -> torch.Tensor:
 
 
 def _check_input(net: nn.Module, x: torch.Tensor) -> None:
-    if x.ndim != 4 or x.shape[1] != 1:
-        raise ValueError(f"{type(net).__name__}: input must be (N, 1, H, W), got {tuple(x.shape)}")
+    shape = tuple(int(v) for v in x.shape)  # ints, also while tracing
+    if len(shape) != 4 or shape[1] != 1:
+        raise ValueError(f"{type(net).__name__}: input must be (N, 1, H, W), got {shape}")
     m = net.size_multiple
-    if x.shape[-2] % m or x.shape[-1] % m:
+    if shape[-2] % m or shape[-1] % m:
         raise ValueError(f"{type(net).__name__}: input height and width must be multiples of "
-                         f"{m}, got {tuple(x.shape[-2:])}")
+                         f"{m}, got {shape[-2:]}")
 
 
 class _FastGGCNN(nn.Module):

@@ -251,3 +251,28 @@ def test_bf16_predictor_computes_exactly_what_a_bf16_autocast_forward_does(name)
         with torch.inference_mode(), autocast("bf16"):
             expected = reference(x.contiguous(memory_format=torch.channels_last))[0].float().numpy()
         np.testing.assert_array_equal(predictor.forward(depth), expected)
+
+
+@pytest.mark.parametrize("name", ["ggcnn", "ggcnn2", "resunet"])
+@pytest.mark.parametrize("precision", ["fp32", "bf16"])
+def test_traced_network_gives_the_eager_networks_outputs(name, precision):
+    """trace=True (the default) runs the network through TorchScript: the same operators, so
+    the same raw outputs to the bit, at every frame and for a second input size."""
+    torch.manual_seed(5)
+    net = build_network(name, "sigmoid" if name == "resunet" else "none")
+    traced = GGCNNPredictor.from_network(net, precision=precision)
+    eager = GGCNNPredictor.from_network(net, precision=precision, trace=False)
+    rng = np.random.default_rng(5)
+    for size in (300, 312):
+        for _ in range(2):
+            depth = (0.45 + 0.05 * rng.standard_normal((size, size))).astype(np.float32)
+            np.testing.assert_array_equal(traced.forward(depth), eager.forward(depth))
+    assert sorted(traced._traced) == [(1, 1, 300, 300), (1, 1, 312, 312)] and not eager._traced
+
+
+def test_traced_network_still_checks_its_input_size():
+    predictor = GGCNNPredictor.from_network(build_network("ggcnn2"))
+    with pytest.raises(ValueError, match=r"multiples of 4, got \(301, 301\)"):
+        predictor.forward(np.full((301, 301), 0.4, np.float32))
+    with pytest.raises(ValueError, match="trace must be true or false, got 'yes'"):
+        GGCNNPredictor.from_network(build_network("ggcnn2"), trace="yes")
