@@ -1,7 +1,7 @@
 """End-to-end figures of the pick loop: render, perception, map, policy and physics together.
 
-- ``mvp_reach_wall_per_sim_s``: wall seconds per simulated second of MVP reaches (target
-  <= 0.5 on this machine), with the per-step split between its stages;
+- ``mvp_reach_wall_per_sim_s``: wall seconds per simulated second of MVP reaches (the
+  target: <= 0.25 on a 2-core machine), with the per-step split between its stages;
 - ``pile_20_objects_wall_s``: one 20-object pile of MVP (gamma 0.1) to its end, with its
   attempts and successes. With no shipped GG-CNN checkpoint the network's weights are
   random (same cost, meaningless grasps), and the figure says so.
@@ -77,7 +77,7 @@ def run(repeats: int) -> dict:
     for _ in range(repeats):
         wall, sim = _timed_reach(world, stages)
         ratios.append(wall / sim)
-    figures = {"mvp_reach_wall_per_sim_s (target <= 0.5)": float(np.median(ratios))}
+    figures = {"mvp_reach_wall_per_sim_s (target <= 0.25)": float(np.median(ratios))}
     figures.update({f"step_{k}": float(np.median(v)) for k, v in stages.items()})
 
     start = time.perf_counter()

@@ -276,3 +276,21 @@ def test_traced_network_still_checks_its_input_size():
         predictor.forward(np.full((301, 301), 0.4, np.float32))
     with pytest.raises(ValueError, match="trace must be true or false, got 'yes'"):
         GGCNNPredictor.from_network(build_network("ggcnn2"), trace="yes")
+
+
+@pytest.mark.parametrize("precision", ["fp32", "bf16"])
+def test_outputs_do_not_depend_on_torch_threads(precision):
+    """What lets ``experiment.torch_threads`` be a speed setting only: one thread or two give the
+    same raw outputs to the bit on this machine."""
+    torch.manual_seed(7)
+    predictor = GGCNNPredictor.from_network(build_network("resunet"), precision=precision)
+    depth = (0.45 + 0.05 * np.random.default_rng(7).standard_normal((300, 300))).astype(np.float32)
+    threads = torch.get_num_threads()
+    try:
+        outputs = []
+        for n in (1, 2):
+            torch.set_num_threads(n)
+            outputs.append(predictor.forward(depth))
+    finally:
+        torch.set_num_threads(threads)
+    np.testing.assert_array_equal(outputs[0], outputs[1])
