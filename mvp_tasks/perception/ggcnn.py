@@ -49,6 +49,7 @@ from mvp_tasks.perception.weights import (
     default_weights_path,
     load_weights,
 )
+from mvp_tasks.validation import check_bool
 
 __all__ = ["CropTransform", "GGCNNPredictor", "GraspPrediction", "finger_axis_camera",
            "width_px_to_m"]
@@ -222,9 +223,7 @@ class GGCNNPredictor:
         self.network = inference_network(net).to(self.device)
         if precision == "bf16":  # what the autocast would cast them to at every call
             self.network = self.network.to(torch.bfloat16)
-        if not isinstance(trace, bool):
-            raise ValueError(f"trace must be true or false, got {trace!r}")
-        self.trace = trace
+        self.trace = check_bool("trace", trace)
         self._traced: dict[tuple[int, ...], torch.jit.ScriptModule] = {}
         if retain_heap and self.device.type == "cpu":
             retain_freed_memory()

@@ -33,20 +33,23 @@ def depth_shader_config() -> ShaderConfig:
 def read_wrist_frame(env) -> WristFrame:
     """Render the wrist camera's depth now and pass it through the env's sensor model."""
     base = env.unwrapped
-    camera = base.scene.sensors["wrist_camera"]
     base.scene.update_render(update_sensors=True, update_human_render_cameras=False)
-    camera.capture()
+    base.scene.sensors["wrist_camera"].capture()
+    camera = _sapien_camera(env)
     # The minimal shader's position texture is int16 millimetres in the OpenGL camera frame.
-    position = _sapien_camera(env).get_picture("PositionSegmentation")
-    depth_mm = -position[..., 2].astype(np.float32)
+    depth_mm = -camera.get_picture("PositionSegmentation")[..., 2].astype(np.float32)
     depth = base.sensor.apply(np.where(depth_mm > 0, depth_mm / 1000.0, np.nan))
-    K = _sapien_camera(env).get_intrinsic_matrix().astype(np.float64)
-    return WristFrame(depth_m=depth, K=K, cam_to_world=wrist_camera_pose(env), sim_time_s=base.sim_time_s)
+    K = camera.get_intrinsic_matrix().astype(np.float64)
+    return WristFrame(depth_m=depth, K=K, cam_to_world=_optical_pose(camera), sim_time_s=base.sim_time_s)
 
 
 def wrist_camera_pose(env) -> np.ndarray:
     """The wrist camera's 4 x 4 pose in the world, OpenCV optical frame (z forward, x right, y down)."""
-    return _sapien_camera(env).get_model_matrix().astype(np.float64) @ _GL_TO_CV
+    return _optical_pose(_sapien_camera(env))
+
+
+def _optical_pose(camera: sapien.render.RenderCameraComponent) -> np.ndarray:
+    return camera.get_model_matrix().astype(np.float64) @ _GL_TO_CV
 
 
 def _sapien_camera(env) -> sapien.render.RenderCameraComponent:
