@@ -20,7 +20,8 @@ from mvp_tasks.experiment.figures import (
     plot_success_rates,
     plot_time_vs_objects,
 )
-from mvp_tasks.experiment.report import row_of, rows_of, write_comparisons, write_table
+from mvp_tasks.experiment.report import rows_of, write_comparisons, write_table
+from mvp_tasks.experiment.rows import RowKey
 
 
 def report(cfg) -> int:
@@ -42,7 +43,7 @@ def report(cfg) -> int:
                plot_success_rates(runs, out / "success_rates.png")]
     print(md.read_text())
     print(comparisons.read_text())
-    archive = [write_archive(source, out / ARCHIVE_NAME, lambda c: row_of(c)[0], files)] if cfg.archive else []
+    archive = [write_archive(source, out / ARCHIVE_NAME, lambda c: RowKey.of(c).label, files)] if cfg.archive else []
     for path in (csv_path, *figures, *archive):
         print(f"wrote {path}")
     return 0

@@ -47,7 +47,8 @@ def run_folders(root: Path) -> Iterator[RunFiles]:
 
 def write_archive(root: Path, out: Path, row_of, runs: Iterable[RunFiles] | None = None) -> Path:
     """Write every run under ``root`` (``runs``, when the caller has read them already) into the
-    gzip JSON-lines file ``out``; ``row_of(config)`` names a run's Table II row. Returns ``out``."""
+    gzip JSON-lines file ``out``; ``row_of(config)`` names a run's Table II row (display text,
+    e.g. ``RowKey.of(config).label``, :mod:`.rows`). Returns ``out``."""
     root, out = Path(root), Path(out)
     tmp = out.with_name(f".{out.name}.tmp")
     # no name and mtime 0 in the header: the same runs give the same bytes

@@ -13,6 +13,7 @@ import numpy as np  # noqa: E402
 
 from mvp_tasks.experiment.metrics import wilson_interval  # noqa: E402
 from mvp_tasks.experiment.results import read_results  # noqa: E402
+from mvp_tasks.experiment.rows import RowKey  # noqa: E402
 
 BIN_HALF_M = 0.15
 
@@ -62,9 +63,8 @@ def plot_run(output_dir: Path) -> Path | None:
 
 def plot_paths_comparison(runs, out_path: Path) -> Path:
     """Fig. 5: camera paths for MVP gamma = 0.1, gamma = 0.7 and the fixed spiral (what is present)."""
-    wanted = ["MVP, gamma = 0.1", "MVP, gamma = 0.7", "Fixed data collection, 50 views",
-              "Fixed data collection, 25 views"]
-    chosen = [r for w in wanted for r in runs if r.label == w][:3] or runs[:3]
+    wanted = [RowKey.mvp(0.1), RowKey.mvp(0.7), RowKey.fixed(50), RowKey.fixed(25)]
+    chosen = [r for w in wanted for r in runs if r.key == w][:3] or runs[:3]
     fig, axes = plt.subplots(1, max(len(chosen), 1), figsize=(4.2 * max(len(chosen), 1), 4.4), squeeze=False)
     for ax, run in zip(axes[0], chosen):
         draw_paths(ax, run.records, run.label, max_paths=12)

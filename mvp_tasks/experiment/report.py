@@ -8,6 +8,7 @@ from pathlib import Path
 
 from mvp_tasks.experiment.archive import RunFiles, load_runs
 from mvp_tasks.experiment.metrics import ATTEMPT_REASONS, NEAR_WALL_M, diagnose, summarize
+from mvp_tasks.experiment.rows import RowKey
 from mvp_tasks.experiment.statistics import (
     cleared_counts,
     paired_difference,
@@ -17,39 +18,28 @@ from mvp_tasks.experiment.statistics import (
     time_slope,
 )
 
-_ORDER = {"SingleViewPolicy": 0, "NoExplorationPolicy": 1, "FixedSpiralPolicy": 2, "MVPPolicy": 3}
-
 
 @dataclass
 class Run:
-    """One configuration's results."""
+    """One configuration's results: its row (``key``) and, for display, the row's ``label``."""
 
     path: Path
-    label: str
-    sort_key: tuple
+    key: RowKey
     controller: dict
     records: list[dict]
     piles: list[dict]
+    label: str = ""  #: the row's name in the tables and figures; "": ``key.label``
+
+    def __post_init__(self) -> None:
+        self.label = self.label or self.key.label
+
+    @property
+    def sort_key(self) -> tuple:
+        return self.key.sort_key
 
     @property
     def summary(self) -> dict:
         return summarize(self.records)
-
-
-def run_label(controller: dict, grasp_map: dict | None = None) -> tuple[str, tuple]:
-    """A row label and sort key from a run's resolved controller (and map) config."""
-    name = str(controller.get("_target_", "?")).rsplit(".", 1)[-1]
-    map_name = str((grasp_map or {}).get("_target_", "")).rsplit(".", 1)[-1]
-    if name == "SingleViewPolicy" and map_name == "GridMap":
-        return "Single viewpoint, grid map", (_ORDER[name], 1)
-    if name == "MVPPolicy":
-        gamma = float(controller.get("gamma", float("nan")))
-        return f"MVP, gamma = {gamma:g}", (_ORDER[name], gamma)
-    if name == "FixedSpiralPolicy":
-        n = int(controller.get("n_views", 0))
-        return f"Fixed data collection, {n} views", (_ORDER[name], n)
-    pretty = {"SingleViewPolicy": "Single viewpoint", "NoExplorationPolicy": "No exploration"}
-    return pretty.get(name, name), (_ORDER.get(name, 9), 0)
 
 
 #: Config entries in which the shards of one row may differ: which piles they ran, and where.
@@ -68,19 +58,21 @@ def _flatten(config: dict, prefix: str = "") -> dict:
 
 
 def merge_shards(runs: list[Run], configs: list[dict]) -> list[Run]:
-    """One run per row: the runs that share a row label are shards of it, merged pile by pile.
+    """One run per row: the runs that share a row (``Run.key``) are shards of it, merged pile by pile.
 
     Shards must agree on every config entry but ``SHARD_FIELDS`` and must not hold the same pile
     twice; otherwise this raises ``ValueError`` naming the runs and what differs.
     """
-    groups: dict[str, list[int]] = {}
+    groups: dict[RowKey, list[int]] = {}
     for i, run in enumerate(runs):
-        groups.setdefault(run.label, []).append(i)
+        groups.setdefault(run.key, []).append(i)
     merged = []
-    for label, members in groups.items():
+    for members in groups.values():
         if len(members) == 1:
             merged.append(runs[members[0]])
             continue
+        first = runs[members[0]]
+        label = first.label
         flats = [{k: v for k, v in _flatten(configs[i]).items() if k not in SHARD_FIELDS} for i in members]
         differ = sorted(k for k in set().union(*flats) if len({repr(f.get(k)) for f in flats}) > 1)
         paths = [str(runs[i].path) for i in members]
@@ -93,20 +85,10 @@ def merge_shards(runs: list[Run], configs: list[dict]) -> list[Run]:
                 if pile in seen:
                     raise ValueError(f"row {label!r}: pile {pile} is in both {seen[pile]} and {runs[i].path}")
                 seen[pile] = str(runs[i].path)
-        first = runs[members[0]]
         records = sorted((r for i in members for r in runs[i].records), key=lambda r: (r["pile"], r["attempt"]))
         piles = sorted((p for i in members for p in runs[i].piles), key=lambda p: p["pile"])
-        merged.append(Run(first.path.parent, label, first.sort_key, first.controller, records, piles))
+        merged.append(Run(first.path.parent, first.key, first.controller, records, piles, first.label))
     return sorted(merged, key=lambda r: r.sort_key)
-
-
-def row_of(config: dict) -> tuple[str, tuple]:
-    """The Table II row label and sort key of a run's resolved config."""
-    label, key = run_label(config.get("controller", {}), config.get("map"))
-    detector = str(config.get("perception", {}).get("_target_", "")).rsplit(".", 1)[-1]
-    if detector == "OracleGraspPredictor":
-        label, key = f"{label}, oracle perception", (-1, *key)
-    return label, key
 
 
 def find_runs(source: Path) -> list[Run]:
@@ -120,8 +102,7 @@ def rows_of(files: list[RunFiles]) -> list[Run]:
     """The Table II rows of runs already read (:func:`~.archive.load_runs`), as :func:`find_runs`."""
     runs = []
     for run in files:
-        label, key = row_of(run.config)
-        runs.append(Run(run.path, label, key, run.config.get("controller", {}), run.records, run.piles))
+        runs.append(Run(run.path, RowKey.of(run.config), run.config.get("controller", {}), run.records, run.piles))
     return merge_shards(runs, [run.config for run in files])
 
 
@@ -202,15 +183,17 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
-        lines.append(f"| {r['configuration']} | {r['success_rate_pct']:.1f} | {r['pile_ci95_pct']} | {r['success_ci95_pct']} | "
-                     f"{r['mean_time_s']:.2f} | {r['mpph']:.0f} | {r['mpph_ci95']} | {r['mean_viewpoints']:.1f} | "
-                     f"{r['attempts']} | {r['piles']} | {_fmt(r['objects_cleared_pct'])} | {r['no_grasp']} |")
+        lines.append(f"| {r['configuration']} | {r['success_rate_pct']:.1f} | {r['pile_ci95_pct']} | "
+                     f"{r['success_ci95_pct']} | {r['mean_time_s']:.2f} | {r['mpph']:.0f} | {r['mpph_ci95']} | "
+                     f"{r['mean_viewpoints']:.1f} | {r['attempts']} | {r['piles']} | "
+                     f"{_fmt(r['objects_cleared_pct'])} | {r['no_grasp']} |")
     lines.append("")
     lines.append("Success-rate intervals: a bootstrap over piles (10,000 resamples, seeded; attempts on one pile "
                  "are not independent) and the Wilson interval over attempts (too narrow for that reason); the "
                  "MPPH interval follows from the Wilson one at the observed mean time. Times are simulated "
-                 "seconds from the start of the reach until the gripper closed (Morrison et al. 2019, Sec. VI). An attempt is an executed "
-                 "grasp; a pile whose map holds no grasp the hand can execute ends without one (last column). "
+                 "seconds from the start of the reach until the gripper closed (Morrison et al. 2019, Sec. VI). "
+                 "An attempt is an executed grasp; a pile whose map holds no grasp the hand can execute ends "
+                 "without one (last column). "
                  "Objects cleared: delivered to the drop bin, of the objects the piles started with.")
     lines += ["", "**Why attempts ended** (% of attempts; collision rates of executed grasps by the distance from "
               f"the grasp centre to the nearest inner wall, {NEAR_WALL_M * 100:.0f} cm apart; valid: the grasp "
@@ -229,8 +212,8 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
 
 
 #: The comparisons the paper makes (Morrison et al. 2019, Sec. VI): MVP against each baseline.
-COMPARED = ("MVP, gamma = 0", "MVP, gamma = 0.2")
-BASELINES = ("Single viewpoint", "No exploration", "Fixed data collection, 50 views")
+COMPARED = (RowKey.mvp(0.0), RowKey.mvp(0.2))
+BASELINES = (RowKey.single_view(), RowKey.no_exploration(), RowKey.fixed(50))
 COMPARISON_COLUMNS = ("row", "against", "piles", "difference_pct", "ci95_low_pct", "ci95_high_pct",
                       "cleared_piles", "cleared_difference_pct", "cleared_ci95_low_pct", "cleared_ci95_high_pct")
 SLOPE_COLUMNS = ("configuration", "piles", "slope_s_per_object", "slope_ci95_low", "slope_ci95_high",
@@ -240,15 +223,15 @@ SLOPE_COLUMNS = ("configuration", "piles", "slope_s_per_object", "slope_ci95_low
 def comparison_rows(runs: list[Run]) -> list[dict]:
     """The paper's comparisons present among ``runs``: the paired differences on shared piles of the
     success rate (per attempt) and of the objects cleared (per object the finished piles started with)."""
-    by_label = {run.label: run for run in runs}
+    by_key = {run.key: run for run in runs}
     rows = []
-    for name in COMPARED:
+    for row in COMPARED:
         for baseline in BASELINES:
-            if name in by_label and baseline in by_label:
-                a, b = by_label[name], by_label[baseline]
+            if row in by_key and baseline in by_key:
+                a, b = by_key[row], by_key[baseline]
                 d = paired_difference(a.records, b.records)
                 c = paired_ratio_difference(cleared_counts(a.records, a.piles), cleared_counts(b.records, b.piles))
-                rows.append({"row": name, "against": baseline, "piles": d.piles, "difference_pct": 100 * d.value,
+                rows.append({"row": a.label, "against": b.label, "piles": d.piles, "difference_pct": 100 * d.value,
                              "ci95_low_pct": 100 * d.low, "ci95_high_pct": 100 * d.high, "cleared_piles": c.piles,
                              "cleared_difference_pct": 100 * c.value, "cleared_ci95_low_pct": 100 * c.low,
                              "cleared_ci95_high_pct": 100 * c.high})

@@ -5,13 +5,14 @@ from pathlib import Path
 import pytest
 
 from mvp_tasks.experiment.report import Run, merge_shards
+from mvp_tasks.experiment.rows import GRID_MAP, RowKey
 
 
-def _run(path, piles, label="Single viewpoint"):
+def _run(path, piles, key=None, label=""):
     records = [{"pile": p, "attempt": a, "success": a == 0, "sim_time_s": 3.0 + a, "viewpoints": 1,
                 "objects_in_bin": 2 - a, "reason": "success" if a == 0 else "missed"} for p in piles for a in (0, 1)]
-    return Run(Path(path), label, (0, 0), {"_target_": "SingleViewPolicy"}, records,
-               [{"pile": p, "objects": 2, "picked": 1} for p in piles])
+    return Run(Path(path), key or RowKey.single_view(), {"_target_": "SingleViewPolicy"}, records,
+               [{"pile": p, "objects": 2, "picked": 1} for p in piles], label)
 
 
 def _config(start, piles, **extra):
@@ -39,8 +40,8 @@ def test_a_pile_in_two_shards_is_refused():
         merge_shards(runs, [_config(0, 2), _config(1, 2)])
 
 
-def test_rows_with_their_own_labels_are_left_alone():
-    runs = [_run("/o/a", [0]), _run("/o/b", [0], label="No exploration")]
+def test_rows_with_their_own_keys_are_left_alone():
+    runs = [_run("/o/a", [0]), _run("/o/b", [0], RowKey.no_exploration())]
     merged = merge_shards(runs, [_config(0, 1), _config(0, 1, max_attempts=3)])
     assert [r.label for r in merged] == ["Single viewpoint", "No exploration"]
 
@@ -63,7 +64,7 @@ def test_comparisons_pair_mvp_with_the_baselines(tmp_path):
     from mvp_tasks.experiment.report import write_comparisons
 
     single = _run("/o/sv", [0, 1, 2])
-    mvp = _run("/o/mvp", [0, 1, 2], label="MVP, gamma = 0")
+    mvp = _run("/o/mvp", [0, 1, 2], RowKey.mvp(0))
     for r in mvp.records:
         r.update(success=True, reason="success")
     for p in mvp.piles:  # its piles started with 4 objects: 2 of 4 cleared, as single view's 1 of 2
@@ -89,14 +90,73 @@ def test_objects_cleared_counts_deliveries_of_finished_piles():
 
 
 def test_row_labels_tell_the_single_view_baseline_from_its_grid_map_ablation():
-    from mvp_tasks.experiment.report import run_label
-
     single = {"_target_": "mvp_tasks.planning.baselines.SingleViewPolicy"}
-    paper = run_label(single, {"_target_": "mvp_tasks.mapping.single_frame.SingleFrameGrasps"})
-    ablation = run_label(single, {"_target_": "mvp_tasks.mapping.grid_map.GridMap"})
-    assert paper[0] == "Single viewpoint" and ablation[0] == "Single viewpoint, grid map"
-    assert paper[1] < ablation[1] < run_label({"_target_": "mvp_tasks.planning.baselines.NoExplorationPolicy"})[1]
-    assert run_label({"_target_": "mvp_tasks.planning.mvp.MVPPolicy", "gamma": 0.2})[0] == "MVP, gamma = 0.2"
+    paper = RowKey.of({"controller": single, "map": {"_target_": "mvp_tasks.mapping.single_frame.SingleFrameGrasps"}})
+    ablation = RowKey.of({"controller": single, "map": {"_target_": "mvp_tasks.mapping.grid_map.GridMap"}})
+    assert (paper.variant, ablation.variant) == (None, GRID_MAP)
+    assert paper.label == "Single viewpoint" and ablation.label == "Single viewpoint, grid map"
+    no_exploration = RowKey.of({"controller": {"_target_": "mvp_tasks.planning.baselines.NoExplorationPolicy"}})
+    assert paper.sort_key < ablation.sort_key < no_exploration.sort_key
+    assert RowKey.of({"controller": {"_target_": "mvp_tasks.planning.mvp.MVPPolicy", "gamma": 0.2}}).label == \
+        "MVP, gamma = 0.2"
+
+
+_GGCNN = {"_target_": "mvp_tasks.perception.ggcnn.GGCNNPredictor"}
+_ORACLE = {"_target_": "mvp_tasks.perception.oracle.OracleGraspPredictor"}
+_MVP = {"_target_": "mvp_tasks.planning.mvp.MVPPolicy"}
+_FIXED = {"_target_": "mvp_tasks.planning.baselines.FixedSpiralPolicy"}
+_GRID = {"_target_": "mvp_tasks.mapping.grid_map.GridMap"}
+
+
+@pytest.mark.parametrize("config, key, label, sort_key", [
+    ({"controller": {**_MVP, "gamma": 0}, "map": _GRID, "perception": _GGCNN}, RowKey.mvp(0.0),
+     "MVP, gamma = 0", (3, 0.0)),
+    ({"controller": {**_MVP, "gamma": 0.2}, "perception": _ORACLE}, RowKey.mvp(0.2, "oracle"),
+     "MVP, gamma = 0.2, oracle perception", (-1, 3, 0.2)),
+    ({"controller": {**_FIXED, "n_views": 50}, "perception": _GGCNN}, RowKey.fixed(50),
+     "Fixed data collection, 50 views", (2, 50)),
+    ({"controller": {"_target_": "x.SingleViewPolicy"}, "map": _GRID, "perception": _ORACLE},
+     RowKey.single_view("oracle", GRID_MAP), "Single viewpoint, grid map, oracle perception", (-1, 0, 1)),
+    ({"controller": {"_target_": "x.NoExplorationPolicy"}, "perception": _GGCNN}, RowKey.no_exploration(),
+     "No exploration", (1, 0)),
+    ({"controller": {"_target_": "x.RandomPolicy"}, "perception": {"_target_": "x.NoisyPredictor"}},
+     RowKey("RandomPolicy", perception="NoisyPredictor"), "RandomPolicy", (9, 0)),
+    ({}, RowKey("?", perception=""), "?", (9, 0)),
+])
+def test_a_row_key_comes_from_the_config_and_names_its_label_and_place(config, key, label, sort_key):
+    assert RowKey.of(config) == key and hash(RowKey.of(config)) == hash(key)
+    assert (key.label, key.sort_key) == (label, sort_key)
+
+
+def test_an_mvp_run_without_gamma_is_one_row():
+    config = {"controller": _MVP, "perception": _GGCNN}
+    assert RowKey.of(config) == RowKey.of(config) and RowKey.of(config).gamma is None
+    assert RowKey.of(config).label == "MVP, gamma = nan"
+
+
+def test_rows_are_found_by_their_config_not_their_label(tmp_path):
+    from mvp_tasks.experiment.archive import RunFiles
+    from mvp_tasks.experiment.report import rows_of, write_comparisons
+
+    def files(name, controller, perception=_GGCNN):
+        run = _run(f"/o/{name}", [0, 1])
+        config = {**_config(0, 2), "controller": controller, "perception": perception}
+        return RunFiles(Path(f"/o/{name}"), config, run.records, run.piles)
+
+    # the same label, "MVP, gamma = 0.2", but other configs: two rows, not shards of one
+    near = files("near", {**_MVP, "gamma": 0.2000001})
+    noisy = files("noisy", {**_MVP, "gamma": 0.2}, {"_target_": "x.NoisyPredictor"})
+    runs = rows_of([files("mvp", {**_MVP, "gamma": 0.2}), near, noisy,
+                    files("single", {"_target_": "x.SingleViewPolicy"})])
+    assert [r.label for r in runs] == ["Single viewpoint", *["MVP, gamma = 0.2"] * 3]
+    assert [r.key for r in runs[1:]] == [RowKey.mvp(0.2), RowKey("MVPPolicy", 0.2, perception="NoisyPredictor"),
+                                         RowKey.mvp(0.2000001)]  # sorted by gamma, stable
+    # only the ggcnn gamma = 0.2 row is compared, and under whatever label it is shown
+    for run in runs:
+        run.label = {RowKey.mvp(0.2): "MVP (gamma 0.2)", RowKey.single_view(): "SV"}.get(run.key, "other")
+    write_comparisons(runs, tmp_path)
+    _, row = (tmp_path / "comparisons.csv").read_text().splitlines()
+    assert row.startswith("MVP (gamma 0.2),SV,2,")
 
 
 def _write_run(folder: Path, run: Run, config: dict) -> None:
@@ -113,7 +173,7 @@ def test_an_archive_gives_back_the_rows_of_its_multirun_folder(tmp_path):
     import json
 
     from mvp_tasks.experiment.archive import read_archive, write_archive
-    from mvp_tasks.experiment.report import find_runs, row_of
+    from mvp_tasks.experiment.report import find_runs
 
     mvp = {"_target_": "mvp_tasks.planning.mvp.MVPPolicy", "gamma": 0.2}
     _write_run(tmp_path / "m" / "0", _run("/o/0", [0, 1]), _config(0, 2))
@@ -121,9 +181,9 @@ def test_an_archive_gives_back_the_rows_of_its_multirun_folder(tmp_path):
     _write_run(tmp_path / "m" / "2", _run("/o/9", [0]), {**_config(0, 1), "controller": mvp})
     (tmp_path / "m" / "3").mkdir()  # a run that never attempted: not a row
     (tmp_path / "m" / "3" / "results.jsonl").write_text("")
-    archive = write_archive(tmp_path / "m", tmp_path / "records.jsonl.gz", lambda c: row_of(c)[0])
+    archive = write_archive(tmp_path / "m", tmp_path / "records.jsonl.gz", lambda c: RowKey.of(c).label)
     assert archive.read_bytes() == write_archive(tmp_path / "m", tmp_path / "again.gz",
-                                                 lambda c: row_of(c)[0]).read_bytes()
+                                                 lambda c: RowKey.of(c).label).read_bytes()
     lines = [json.loads(line) for line in gzip.open(archive, "rt")]
     assert [line["record"] for line in lines].count("attempt") == 8
     assert {line["row"] for line in lines} == {"Single viewpoint", "MVP, gamma = 0.2"}
