@@ -18,6 +18,7 @@ from mvp_tasks.perception.ggcnn import GraspPrediction
 from mvp_tasks.perception.preprocessing import centre_crop, invalid_mask
 from mvp_tasks.perception.train.projection import project_grasps, visible
 from mvp_tasks.perception.train.targets import GraspRect, rect_mask
+from mvp_tasks.validation import check_int, check_positive
 
 
 class OracleGraspPredictor:
@@ -30,13 +31,9 @@ class OracleGraspPredictor:
     """
 
     def __init__(self, ground_truth=None, crop_size: int = 300, occlusion_tolerance_m: float = 0.01) -> None:
-        if isinstance(crop_size, bool) or not isinstance(crop_size, int) or crop_size < 1:
-            raise ValueError(f"perception.crop_size must be an integer >= 1, got {crop_size!r}")
-        if not (np.isfinite(occlusion_tolerance_m) and occlusion_tolerance_m > 0):
-            raise ValueError(f"perception.occlusion_tolerance_m must be a number > 0, got {occlusion_tolerance_m!r}")
         self.ground_truth = ground_truth
-        self.crop_size = crop_size
-        self.occlusion_tolerance_m = float(occlusion_tolerance_m)
+        self.crop_size = check_int("perception.crop_size", crop_size, 1)
+        self.occlusion_tolerance_m = check_positive("perception.occlusion_tolerance_m", occlusion_tolerance_m)
 
     def predict(self, depth_m: np.ndarray, K: np.ndarray) -> GraspPrediction:
         """The ground truth's grasp maps for the frame the wrist camera has just taken."""

@@ -8,11 +8,10 @@ policy's target; the vertical part is negative and fills |v| = 1 (Sec. IV-C). nu
 from __future__ import annotations
 
 import math
-import numbers
 
 import numpy as np
 
-from mvp_tasks.validation import check_fraction, check_positive
+from mvp_tasks.validation import check_below, check_fraction, check_number, check_positive
 
 __all__ = [
     "ObservesEveryStep",
@@ -24,15 +23,12 @@ __all__ = [
 ]
 
 
-def check_heights(owner: str, z_max_m, z_min_m) -> tuple[float, float]:
-    """(z_max_m, z_min_m) as floats, finite with z_min_m < z_max_m, else ValueError."""
-    for name, value in (("z_max_m", z_max_m), ("z_min_m", z_min_m)):
-        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-            raise ValueError(f"{owner}.{name} must be a finite number, got {value!r}")
-    if not z_min_m < z_max_m:
-        raise ValueError(
-            f"{owner}.z_min_m must be below z_max_m, got z_min_m={z_min_m!r} >= z_max_m={z_max_m!r}"
-        )
+def check_heights(group: str, z_max_m, z_min_m) -> tuple[float, float]:
+    """(z_max_m, z_min_m) as floats, finite with z_min_m < z_max_m, else ValueError naming the
+    config keys ``group.z_max_m`` / ``group.z_min_m``."""
+    check_number(f"{group}.z_max_m", z_max_m)
+    check_number(f"{group}.z_min_m", z_min_m)
+    check_below(f"{group}.z_min_m", z_min_m, f"{group}.z_max_m", z_max_m)
     return float(z_max_m), float(z_min_m)
 
 

@@ -12,7 +12,6 @@ All command unit velocities in the world frame (z up) and end at ``z_min_m``. nu
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,6 +24,7 @@ from mvp_tasks.planning.base import (
     check_positive,
     descending_velocity,
 )
+from mvp_tasks.validation import check_choice, check_int
 
 __all__ = [
     "FixedSpiralPolicy",
@@ -43,7 +43,7 @@ class SingleViewPolicy:
     """
 
     def __init__(self, z_max_m: float = 0.5, z_min_m: float = 0.2) -> None:
-        self.z_max_m, self.z_min_m = check_heights("SingleViewPolicy", z_max_m, z_min_m)
+        self.z_max_m, self.z_min_m = check_heights("controller", z_max_m, z_min_m)
         self._viewpoints = 0
 
     @property
@@ -95,16 +95,12 @@ class NoExplorationPolicy(ObservesEveryStep):
         speed_mps: float = 0.1,
         views: str = "all",
     ) -> None:
-        self.z_max_m, self.z_min_m = check_heights("NoExplorationPolicy", z_max_m, z_min_m)
-        if views not in self.VIEWS:
-            raise ValueError(f"NoExplorationPolicy.views must be one of {list(self.VIEWS)}, got {views!r}")
-        self.views = views
-        self.window_m = check_positive("NoExplorationPolicy.window_m", window_m)
-        self.min_descent_share = check_fraction(
-            "NoExplorationPolicy.min_descent_share", min_descent_share, low_open=False
-        )
-        self.control_period_s = check_positive("NoExplorationPolicy.control_period_s", control_period_s)
-        self.speed_mps = check_positive("NoExplorationPolicy.speed_mps", speed_mps)
+        self.z_max_m, self.z_min_m = check_heights("controller", z_max_m, z_min_m)
+        self.views = check_choice("controller.views", views, self.VIEWS)
+        self.window_m = check_positive("controller.window_m", window_m)
+        self.min_descent_share = check_fraction("controller.min_descent_share", min_descent_share, low_open=False)
+        self.control_period_s = check_positive("controller.control_period_s", control_period_s)
+        self.speed_mps = check_positive("controller.speed_mps", speed_mps)
         self._max_horizontal = math.sqrt(1.0 - self.min_descent_share**2)
         self._stop_tolerance_m = 0.5 * self.speed_mps * self.control_period_s
         self._viewpoints = 0
@@ -188,7 +184,7 @@ def layout_spiral(
     ) + start[:2]
     if steps + 1 < n_views:
         raise ValueError(
-            f"FixedSpiralPolicy.n_views={n_views} does not fit: the spiral from z={start[2]:.3g} m "
+            f"controller.n_views={n_views} does not fit: the spiral from z={start[2]:.3g} m "
             f"to z_min_m={z_min_m:.3g} m with radius_m={radius_m:.3g} and turns={turns:.3g} takes "
             f"{steps} steps of {step_m:.3g} m, so at most {steps + 1} views; lower n_views or "
             f"lengthen the path (radius_m, turns)"
@@ -218,14 +214,12 @@ class FixedSpiralPolicy:
         control_period_s: float = 0.1,
         speed_mps: float = 0.1,
     ) -> None:
-        if isinstance(n_views, bool) or not isinstance(n_views, numbers.Integral) or n_views < 1:
-            raise ValueError(f"FixedSpiralPolicy.n_views must be an integer >= 1, got {n_views!r}")
-        self.n_views = int(n_views)
-        self.z_max_m, self.z_min_m = check_heights("FixedSpiralPolicy", z_max_m, z_min_m)
-        self.radius_m = check_positive("FixedSpiralPolicy.radius_m", radius_m)
-        self.turns = check_positive("FixedSpiralPolicy.turns", turns)
-        self.control_period_s = check_positive("FixedSpiralPolicy.control_period_s", control_period_s)
-        self.speed_mps = check_positive("FixedSpiralPolicy.speed_mps", speed_mps)
+        self.n_views = check_int("controller.n_views", n_views, 1)
+        self.z_max_m, self.z_min_m = check_heights("controller", z_max_m, z_min_m)
+        self.radius_m = check_positive("controller.radius_m", radius_m)
+        self.turns = check_positive("controller.turns", turns)
+        self.control_period_s = check_positive("controller.control_period_s", control_period_s)
+        self.speed_mps = check_positive("controller.speed_mps", speed_mps)
         self.layout: SpiralLayout | None = None
         self._views: frozenset[int] = frozenset()
         self._observed: set[int] = set()

@@ -28,7 +28,7 @@ from mvp_tasks.planning.base import (
     check_positive,
     descending_velocity,
 )
-from mvp_tasks.validation import check_choice
+from mvp_tasks.validation import check_choice, check_in_range, check_nonnegative
 
 __all__ = [
     "DEFAULT_FOV_RAD",
@@ -180,22 +180,17 @@ class MVPPolicy(ObservesEveryStep):
         speed_mps: float = 0.1,
         information_border: str = "reflect",
     ) -> None:
-        if isinstance(gamma, bool) or not isinstance(gamma, numbers.Real) or not (
-            math.isfinite(gamma) and gamma >= 0
-        ):
-            raise ValueError(f"MVPPolicy.gamma must be a finite number >= 0, got {gamma!r}")
-        self.gamma = float(gamma)
-        self.z_max_m, self.z_min_m = check_heights("MVPPolicy", z_max_m, z_min_m)
-        self.fov_rad = check_positive("MVPPolicy.fov_rad", fov_rad)
-        if self.fov_rad >= math.pi:
-            raise ValueError(f"MVPPolicy.fov_rad must be below pi, got {fov_rad!r}")
-        self.window_m = check_positive("MVPPolicy.window_m", window_m)
-        self.distance_scale_m = check_positive("MVPPolicy.distance_scale_m", distance_scale_m)
-        self.cost_ramp_m = check_positive("MVPPolicy.cost_ramp_m", cost_ramp_m)
-        self.min_descent_share = check_fraction("MVPPolicy.min_descent_share", min_descent_share, low_open=False)
-        self.control_period_s = check_positive("MVPPolicy.control_period_s", control_period_s)
-        self.speed_mps = check_positive("MVPPolicy.speed_mps", speed_mps)
-        self.information_border = check_choice("MVPPolicy.information_border", information_border,
+        self.gamma = check_nonnegative("controller.gamma", gamma)
+        self.z_max_m, self.z_min_m = check_heights("controller", z_max_m, z_min_m)
+        self.fov_rad = check_in_range("controller.fov_rad", fov_rad, 0.0, math.pi, "rad", low_open=True,
+                                      high_open=True)
+        self.window_m = check_positive("controller.window_m", window_m)
+        self.distance_scale_m = check_positive("controller.distance_scale_m", distance_scale_m)
+        self.cost_ramp_m = check_positive("controller.cost_ramp_m", cost_ramp_m)
+        self.min_descent_share = check_fraction("controller.min_descent_share", min_descent_share, low_open=False)
+        self.control_period_s = check_positive("controller.control_period_s", control_period_s)
+        self.speed_mps = check_positive("controller.speed_mps", speed_mps)
+        self.information_border = check_choice("controller.information_border", information_border,
                                                INFORMATION_BORDERS)
         self._max_horizontal = math.sqrt(1.0 - self.min_descent_share**2)
         self._stop_tolerance_m = 0.5 * self.speed_mps * self.control_period_s

@@ -14,6 +14,13 @@ import cv2
 import numpy as np
 
 from mvp_tasks.sensors.camera import intrinsics_from_fov
+from mvp_tasks.validation import (
+    check_below,
+    check_fraction,
+    check_in_range,
+    check_int,
+    check_nonnegative,
+)
 
 
 @dataclass
@@ -27,13 +34,11 @@ class IdealDepth:
     max_range_m: float = 10.0
 
     def __post_init__(self) -> None:
-        if not (16 <= self.width <= 4096 and 16 <= self.height <= 4096):
-            raise ValueError(f"sensor.width/height must be in [16, 4096] px, got {self.width} x {self.height}")
-        if not 1.0 <= self.fov_y_deg <= 150.0:
-            raise ValueError(f"sensor.fov_y_deg must be in [1, 150], got {self.fov_y_deg}")
-        if not 0.0 <= self.min_range_m < self.max_range_m:
-            raise ValueError(
-                f"sensor.min_range_m must be >= 0 and < max_range_m, got {self.min_range_m} and {self.max_range_m}")
+        check_int("sensor.width", self.width, 16, 4096)
+        check_int("sensor.height", self.height, 16, 4096)
+        check_in_range("sensor.fov_y_deg", self.fov_y_deg, 1.0, 150.0, "deg")
+        check_nonnegative("sensor.min_range_m", self.min_range_m)
+        check_below("sensor.min_range_m", self.min_range_m, "sensor.max_range_m", self.max_range_m)
         self.reseed(0)
 
     @property
@@ -81,12 +86,9 @@ class D435Depth(IdealDepth):
     def __post_init__(self) -> None:
         super().__post_init__()
         for name in ("edge_dropout", "random_dropout"):
-            value = getattr(self, name)
-            if not 0.0 <= value <= 1.0:
-                raise ValueError(f"sensor.{name} must be in [0, 1], got {value}")
+            check_fraction(f"sensor.{name}", getattr(self, name), low_open=False)
         for name in ("disparity_noise_px", "baseline_m", "stereo_focal_px", "edge_threshold_m"):
-            if not getattr(self, name) >= 0.0:
-                raise ValueError(f"sensor.{name} must be >= 0, got {getattr(self, name)}")
+            check_nonnegative(f"sensor.{name}", getattr(self, name), finite=False)
 
     def depth_sigma_m(self, depth_m: np.ndarray) -> np.ndarray:
         """Standard deviation of the depth noise: sigma_z = z^2 sigma_d / (f b)."""

@@ -85,7 +85,7 @@ def test_spiral_is_laid_out_from_the_start_position():
 
 
 def test_spiral_raises_when_the_path_is_too_short():
-    with pytest.raises(ValueError, match=r"n_views=53 does not fit.*at most 52 views"):
+    with pytest.raises(ValueError, match=r"controller.n_views=53 does not fit.*at most 52 views"):
         FixedSpiralPolicy(53)
     policy = FixedSpiralPolicy(50)
     with pytest.raises(ValueError, match="n_views=50 does not fit"):
@@ -120,7 +120,7 @@ def test_no_exploration_with_views_first_observes_only_at_the_start():
     everything = NoExplorationPolicy()
     everything.reset(START)
     assert all(everything.wants_observation(START) for _ in range(3)) and everything.viewpoints == 3
-    with pytest.raises(ValueError, match=r"views must be one of \['all', 'first'\], got 'last'"):
+    with pytest.raises(ValueError, match=r"controller.views must be one of \['all', 'first'\], got 'last'"):
         NoExplorationPolicy(views="last")
 
 

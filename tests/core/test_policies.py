@@ -83,7 +83,8 @@ def test_mvp_information_gain_inside_leaves_out_the_map_edge_cells():
     policy = MVPPolicy(gamma=0.0, fov_rad=fov, information_border="inside")
     expected = _direct_information_gain(grid.entropy(), 0.005, width / 6, width / 2, 2)
     np.testing.assert_allclose(policy.information_gain(grid, z), expected, atol=1e-12)
-    with pytest.raises(ValueError, match=r"MVPPolicy.information_border must be one of \['reflect', 'inside'\], got 'x'"):
+    with pytest.raises(ValueError,
+                       match=r"controller.information_border must be one of \['reflect', 'inside'\], got 'x'"):
         MVPPolicy(gamma=0.0, information_border="x")
 
 
@@ -217,12 +218,14 @@ def test_mvp_stops_within_half_a_step_of_z_min(patch_grid):
 @pytest.mark.parametrize(
     ("make", "match"),
     [
-        (lambda: MVPPolicy(gamma=-0.1), r"gamma must be .*>= 0, got -0.1"),
+        (lambda: MVPPolicy(gamma=-0.1), r"controller.gamma must be a finite number >= 0, got -0.1"),
         (lambda: MVPPolicy(gamma=math.nan), "gamma"),
-        (lambda: MVPPolicy(0.1, z_max_m=0.2, z_min_m=0.2), r"z_min_m must be below z_max_m.*0.2"),
-        (lambda: MVPPolicy(0.1, z_max_m=0.3, z_min_m=0.4), r"z_min_m=0.4 >= z_max_m=0.3"),
+        (lambda: MVPPolicy(0.1, z_max_m=0.2, z_min_m=0.2),
+         r"controller.z_min_m must be below controller.z_max_m=0.2, got 0.2"),
+        (lambda: MVPPolicy(0.1, z_max_m=0.3, z_min_m=0.4),
+         r"controller.z_min_m must be below controller.z_max_m=0.3, got 0.4"),
         (lambda: MVPPolicy(0.1, fov_rad=0.0), r"fov_rad.*got 0.0"),
-        (lambda: MVPPolicy(0.1, fov_rad=3.5), r"fov_rad must be below pi, got 3.5"),
+        (lambda: MVPPolicy(0.1, fov_rad=3.5), r"controller.fov_rad must be a number in \(0, 3.14159\) rad, got 3.5"),
         (lambda: MVPPolicy(0.1, window_m=-0.1), r"window_m.*got -0.1"),
         (lambda: MVPPolicy(0.1, distance_scale_m=0), r"distance_scale_m.*got 0"),
         (lambda: MVPPolicy(0.1, min_descent_share=-0.1), r"min_descent_share must be in \[0, 1\]"),

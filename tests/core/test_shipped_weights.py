@@ -89,7 +89,8 @@ def test_bf16_inference_agrees_with_fp32_on_the_shipped_resunet():
     # steepest), and it moves 5 of 2,359 held-out hits (scripts/eval_ggcnn.py precision=bf16)
     assert np.abs(bf16.quality - ref.quality).max() < 0.1
     assert np.argmax(bf16.quality) == np.argmax(ref.quality)
-    with pytest.raises(ValueError, match=r"precision must be one of \['fp32', 'bf16', 'auto'\], got 'fp16'"):
+    with pytest.raises(ValueError,
+                       match=r"perception.precision must be one of \['fp32', 'bf16', 'auto'\], got 'fp16'"):
         GGCNNPredictor(network="resunet", precision="fp16")
     auto = GGCNNPredictor(network="resunet", num_threads=1, precision="auto")
     assert auto.precision == ("bf16" if native_bf16() else "fp32")
