@@ -48,8 +48,8 @@ class ContactMonitor:
         self.left, self.right = left_finger_name, right_finger_name
         self.fixtures = frozenset(fixture_names)
         self.objects = {name: i for i, name in enumerate(object_names)}
-        # body -> its entity's name: a pile has ~160 contacts a step, and reading the names
-        # through the simulator's wrappers was most of the time of a reading
+        # body -> its entity's name, cached: a pile has ~160 contacts a step, and reading the
+        # names through the simulator's wrappers would dominate the time of a reading
         self._names: dict = {}
 
     def _name(self, body) -> str:

@@ -82,9 +82,9 @@ class PointBinner:
         q_in_range = bool(q.min() >= 0.0 and q.max() <= 1.0)
         a_in_range = bool(a.min() >= 0.0 and a.max() < np.pi)
         w_finite = bool(np.isfinite(w.min()) and np.isfinite(w.max()))
-        # One strided read of the points (float32 ones cast on the way, exactly, at half the
-        # cost of a cast first), scaled to cell units: contiguous float64 rows x / cell,
-        # y / cell, z from here on.
+        # One strided read of the points (float32 ones cast on the way, exactly, which saves
+        # the separate pass of a cast first), scaled to cell units: contiguous float64 rows
+        # x / cell, y / cell, z from here on.
         np.multiply(pts.T, self._xyz_scale, out=xyz)
         x, y, z = xyz
         with np.errstate(invalid="ignore", over="ignore"):

@@ -1,10 +1,10 @@
 """Convex decomposition with CoACD, sanitised, test-built, and cached on disk.
 
-CoACD (Wei et al., SIGGRAPH 2022) takes about a minute per non-convex mesh here, so every
-result is cached, keyed by the mesh's content and the parameters: a second run decomposes
-nothing. CoACD can emit sliver hulls that crash PhysX when loaded together; hulls are
-sanitised (re-hulled, slivers dropped) and the set is test-built in a child process, so a
-crash there never takes the caller down, before anything is cached.
+CoACD (Wei et al., SIGGRAPH 2022) is slow on a non-convex mesh, so every result is cached,
+keyed by the mesh's content and the parameters: a second run decomposes nothing. CoACD can
+emit sliver hulls that crash PhysX when loaded together; hulls are sanitised (re-hulled,
+slivers dropped) and the set is test-built in a child process, so a crash there never takes
+the caller down, before anything is cached.
 """
 
 from __future__ import annotations
@@ -22,6 +22,8 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from mvp_tasks.validation import check_in_range
+
 log = logging.getLogger(__name__)
 
 
@@ -38,10 +40,10 @@ class DecompositionParams:
     min_hull_thickness_m: float = 0.001
 
     def __post_init__(self) -> None:
-        if not 0.01 <= self.threshold <= 1.0:
-            raise ValueError(f"decomposition threshold must be in [0.01, 1], got {self.threshold}")
+        check_in_range("objects.decomposition.threshold", self.threshold, 0.01, 1.0)
         if self.max_convex_hull < 1 and self.max_convex_hull != -1:
-            raise ValueError(f"decomposition max_convex_hull must be >= 1 (or -1: no limit), got {self.max_convex_hull}")
+            raise ValueError(f"objects.decomposition.max_convex_hull must be >= 1 or -1 (no limit), "
+                             f"got {self.max_convex_hull!r}")
 
 
 def sanitise_hulls(hulls: list[trimesh.Trimesh], params: DecompositionParams) -> list[trimesh.Trimesh]:

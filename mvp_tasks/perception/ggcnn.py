@@ -49,7 +49,13 @@ from mvp_tasks.perception.weights import (
     default_weights_path,
     load_weights,
 )
-from mvp_tasks.validation import check_bool
+from mvp_tasks.validation import (
+    check_bool,
+    check_int,
+    check_nonnegative,
+    check_optional_choice,
+    check_optional_int,
+)
 
 __all__ = ["CropTransform", "GGCNNPredictor", "GraspPrediction", "finger_axis_camera",
            "width_px_to_m"]
@@ -146,14 +152,14 @@ class GGCNNPredictor:
     the depth image the network sees; ``out_size``: the network input (must equal the
     card's ``input_size``). ``num_threads`` sets torch's (process-wide) CPU threads.
     ``sigma_*``: the post-processing Gaussian filters, output pixels. ``retain_heap``:
-    keep freed memory in the process heap (glibc ``mallopt``, process-wide), which halves
-    the per-frame time on the CPU; see :mod:`.runtime`. ``precision``: ``"fp32"``,
+    keep freed memory in the process heap (glibc ``mallopt``, process-wide), so that a frame
+    does not page-fault and zero its large temporaries again; see :mod:`.runtime`. ``precision``: ``"fp32"``,
     ``"bf16"`` (the forward pass in bfloat16 autocast, its weights stored in bfloat16 so that
     it does not cast them at every frame; faster only where
     :func:`~.runtime.native_bf16`; the post-processing stays float32) or ``"auto"``
     (bf16 where the CPU has native bfloat16, else fp32: :func:`~.runtime.resolve_precision`);
     ``self.precision`` is the one used. ``trace``: run the network traced with TorchScript,
-    once per input shape (the same outputs, ~1 ms a frame faster); false: eager.
+    once per input shape (the same outputs, without Python's call of each module); false: eager.
     Weights load here, never at import; a missing file raises ``FileNotFoundError``.
     """
 
@@ -162,8 +168,7 @@ class GGCNNPredictor:
                  sigma_quality: float = 2.0, sigma_angle: float = 1.0,
                  sigma_width: float = 1.0, retain_heap: bool = True, precision: str = "auto",
                  trace: bool = True) -> None:
-        if network is not None and network not in NETWORKS:
-            raise ValueError(f"network must be null or one of {sorted(NETWORKS)}, got {network!r}")
+        check_optional_choice("perception.network", network, sorted(NETWORKS))
         if weights is None:
             network = network or DEFAULT_NETWORK
             path = default_weights_path(network)
@@ -177,8 +182,8 @@ class GGCNNPredictor:
             path = Path(weights).expanduser()
         net, card = load_weights(path)
         if network is not None and card.network != network:
-            raise ValueError(f"weights {path} are for network {card.network!r} but "
-                             f"network={network!r}")
+            raise ValueError(f"perception.network={network!r} but the weights {path} are for network "
+                             f"{card.network!r}; set perception.network=null or to {card.network!r}")
         self._configure(net, card, crop_size, out_size, num_threads, device,
                         (sigma_quality, sigma_angle, sigma_width), retain_heap, str(path), precision, trace)
 
@@ -198,22 +203,21 @@ class GGCNNPredictor:
     def _configure(self, net: nn.Module, card: WeightCard, crop_size: int, out_size: int,
                    num_threads: int | None, device: str, sigmas: tuple[float, float, float],
                    retain_heap: bool, weights_path: str | None, precision: str, trace: bool) -> None:
-        for name, value in (("crop_size", crop_size), ("out_size", out_size)):
-            if not isinstance(value, (int, np.integer)) or value <= 0:
-                raise ValueError(f"{name} must be a positive integer, got {value!r}")
+        crop_size = check_int("perception.crop_size", crop_size, 1)
+        out_size = check_int("perception.out_size", out_size, 1)
         if out_size % net.size_multiple:
-            raise ValueError(f"out_size must be a multiple of {net.size_multiple} for "
+            raise ValueError(f"perception.out_size must be a multiple of {net.size_multiple} for "
                              f"{card.network}, got {out_size}")
         if out_size != card.input_size:
-            raise ValueError(f"out_size={out_size} but the weights were trained at input_size="
-                             f"{card.input_size} (see their card)")
+            raise ValueError(f"perception.out_size must be the input_size={card.input_size} the weights "
+                             f"were trained at (see their card), got {out_size}")
+        num_threads = check_optional_int("perception.num_threads", num_threads, 1)
         if num_threads is not None:
-            if not isinstance(num_threads, (int, np.integer)) or num_threads < 1:
-                raise ValueError(f"num_threads must be None or an integer >= 1, got {num_threads!r}")
-            torch.set_num_threads(int(num_threads))
-        precision = resolve_precision(precision, device)
-        if any(not np.isfinite(s) or s < 0 for s in sigmas):
-            raise ValueError(f"sigma_quality/angle/width must be finite and >= 0, got {sigmas}")
+            torch.set_num_threads(num_threads)
+        precision = resolve_precision(precision, device, field="perception.precision")
+        for name, sigma in zip(("sigma_quality", "sigma_angle", "sigma_width"), sigmas):
+            check_nonnegative(f"perception.{name}", sigma)
+        check_bool("perception.retain_heap", retain_heap)
         self.card = card
         self.crop_size, self.out_size = int(crop_size), int(out_size)
         self.device = torch.device(device)
@@ -223,7 +227,7 @@ class GGCNNPredictor:
         self.network = inference_network(net).to(self.device)
         if precision == "bf16":  # what the autocast would cast them to at every call
             self.network = self.network.to(torch.bfloat16)
-        self.trace = check_bool("trace", trace)
+        self.trace = check_bool("perception.trace", trace)
         self._traced: dict[tuple[int, ...], torch.jit.ScriptModule] = {}
         if retain_heap and self.device.type == "cpu":
             retain_freed_memory()
@@ -243,7 +247,7 @@ class GGCNNPredictor:
     def _traced_network(self, x: torch.Tensor) -> torch.jit.ScriptModule:
         """The network traced (TorchScript) for inputs shaped like ``x``, once per shape: the
         same operators as the eager network, so the same outputs (``tests/core/test_ggcnn.py``),
-        without Python's call of each module (~1 ms of a 300 x 300 frame). Called inside the
+        without Python's call of each module. Called inside the
         forward pass's inference mode and autocast, which the trace records. torch 2.13 calls
         ``torch.jit.trace`` deprecated (for ``torch.compile``, whose fused kernels would change
         the outputs' last bits); ``trace=False`` runs the network eagerly."""

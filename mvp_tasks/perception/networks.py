@@ -20,7 +20,8 @@ probability (:data:`QUALITY_ACTIVATIONS`; the shipped ResUNet's).
 The authors released GG-CNN trained in Keras, whose "same" padding is asymmetric (the extra
 row/column goes to the bottom/right) and whose "same" transposed convolutions produce
 exactly ``input * stride`` pixels. :class:`~.layers.SameConv2d` and
-:class:`~.layers.SameConvTranspose2d` reproduce both, so one GG-CNN class serves our checkpoints and the authors' weights.
+:class:`~.layers.SameConvTranspose2d` reproduce both, so one GG-CNN class serves our checkpoints
+and the authors' weights.
 :func:`inference_network` rewrites a trained network into an exactly equivalent, faster
 form for the CPU (sub-pixel convolutions instead of transposed convolutions).
 """
@@ -41,6 +42,7 @@ from mvp_tasks.perception.layers import (
     SameConvTranspose2d,
     SubPixelConvTranspose2d,
 )
+from mvp_tasks.validation import check_choice
 
 #: Channel order of every network's output.
 OUTPUT_CHANNELS = ("quality", "cos2phi", "sin2phi", "width")
@@ -171,7 +173,7 @@ class ResUNet(nn.Module):
         y = self.enc3(skip2)
         y = self.dec2(skip2 + _upsample(self.lateral3(y), skip2))
         y = self.dec1(skip1 + _upsample(self.lateral2(y), skip1))
-        # NCHW before up-sampling: 3x faster than channels-last here, and what callers want
+        # NCHW before up-sampling: faster than channels-last here, and what callers want
         return activate_quality(self, _upsample(self.heads(y).contiguous(), x))
 
 
@@ -197,8 +199,7 @@ def build_network(name: str, quality_activation: str = "none") -> nn.Module:
 
 def check_quality_activation(value: str, field: str = "quality_activation") -> None:
     """ValueError naming ``field`` unless ``value`` is one of :data:`QUALITY_ACTIVATIONS`."""
-    if value not in QUALITY_ACTIVATIONS:
-        raise ValueError(f"{field} must be one of {list(QUALITY_ACTIVATIONS)}, got {value!r}")
+    check_choice(field, value, QUALITY_ACTIVATIONS)
 
 
 def activate_quality(net: nn.Module, out: torch.Tensor) -> torch.Tensor:
@@ -253,7 +254,7 @@ def inference_network(net: nn.Module) -> nn.Module:
 
     GG-CNN's transposed convolutions become sub-pixel convolutions; batch norms (eval mode)
     are folded into the convolutions before them; every network's
-    weights go channels-last (NHWC), which oneDNN runs about 3x faster on the CPU than
+    weights go channels-last (NHWC), which oneDNN runs much faster on the CPU than
     NCHW; feed it channels-last input too. The result shares no parameters with ``net``.
     """
     fast = _FastGGCNN(net) if isinstance(net, GGCNN) else copy.deepcopy(net).eval()

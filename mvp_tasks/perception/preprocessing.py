@@ -165,8 +165,8 @@ def gaussian_blur(image: np.ndarray, sigma: float) -> np.ndarray:
 
 
 def wrap_angle_half_turn(angle_rad: np.ndarray) -> np.ndarray:
-    """Angles in [-pi, pi) -> [0, pi) (float32), with arithmetic masks: ``np.mod`` and
-    ``np.where`` cost 10-40x more on a 300 x 300 map."""
+    """Angles in [-pi, pi) -> [0, pi) (float32), with arithmetic masks, which cost far less
+    than ``np.mod`` or ``np.where`` on a whole map."""
     pi = np.float32(np.pi)
     a = np.asarray(angle_rad, dtype=np.float32)
     a = a + pi * (a < 0)

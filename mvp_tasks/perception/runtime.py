@@ -2,15 +2,14 @@
 
 **Precision.** A forward pass runs in float32, or in bfloat16 autocast (convolutions in
 bfloat16 with float32 accumulation; weights stay float32): on CPUs with AMX or AVX512-BF16
-a ResUNet training step takes half the time, and a 300 x 300 ``predict`` about a third less
-(scripts/bench.py perception). Elsewhere oneDNN emulates bfloat16, slower than float32
-(:func:`native_bf16`).
+it makes training steps and ``predict`` faster (scripts/bench.py perception measures both).
+Elsewhere oneDNN emulates bfloat16, slower than float32 (:func:`native_bf16`).
 
 **Memory** (process-wide). GG-CNN's last layers allocate ~25 MB of temporaries per 300 x 300
 frame (GBs per training step). glibc's malloc serves blocks that large with fresh ``mmap`` pages, or trims them
-back to the OS when they are freed, so every frame page-faults and zeroes them again:
-about half of a ~13 ms forward on 2 cores, and ~40 % of the CPU time of a training step.
-Keeping freed blocks in the heap (``mallopt``) removes that cost. The settings are
+back to the OS when they are freed, so every frame page-faults and zeroes them again, a
+large share of the time of a forward pass and of a training step on the CPU. Keeping freed
+blocks in the heap (``mallopt``) removes that cost. The settings are
 process-wide and keep the heap at its peak size; they are a no-op off glibc.
 """
 
@@ -22,6 +21,8 @@ import functools
 from contextlib import AbstractContextManager
 
 import torch
+
+from mvp_tasks.validation import check_choice
 
 _M_TRIM_THRESHOLD = -1
 _M_MMAP_MAX = -4
@@ -61,10 +62,8 @@ PRECISIONS = ("fp32", "bf16")
 
 
 def check_precision(value: str, field: str = "precision", choices: tuple[str, ...] = PRECISIONS) -> str:
-    """``value`` if it is one of ``choices``, else a ``ValueError`` naming ``field``."""
-    if value not in choices:
-        raise ValueError(f"{field} must be one of {list(choices)}, got {value!r}")
-    return value
+    """``value`` if it is one of ``choices``, else a ``ValueError`` naming ``field`` (its config key)."""
+    return check_choice(field, value, choices)
 
 
 @functools.cache
@@ -76,16 +75,17 @@ def native_bf16() -> bool:
         return False
 
 
-def resolve_precision(value: str, device: str = "cpu") -> str:
+def resolve_precision(value: str, device: str = "cpu", field: str = "precision") -> str:
     """The precision a forward pass on ``device`` runs in, for a configured ``value``: one of
     :data:`PRECISIONS`, or ``"auto"`` (bf16 on a CPU with :func:`native_bf16`, else fp32).
-    bfloat16 autocast is set up for the CPU only."""
-    check_precision(value, choices=(*PRECISIONS, "auto"))
+    bfloat16 autocast is set up for the CPU only. A bad value raises ``ValueError`` naming
+    ``field`` (its config key)."""
+    check_precision(value, field, choices=(*PRECISIONS, "auto"))
     on_cpu = torch.device(device).type == "cpu"
     if value == "auto":
         return "bf16" if on_cpu and native_bf16() else "fp32"
     if value == "bf16" and not on_cpu:
-        raise ValueError(f"precision='bf16' is for device='cpu', got device={device!r}")
+        raise ValueError(f"{field}='bf16' is for device='cpu', got device={device!r}")
     return value
 
 

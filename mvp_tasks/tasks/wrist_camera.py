@@ -54,8 +54,8 @@ def _optical_pose(camera: sapien.render.RenderCameraComponent) -> np.ndarray:
 
 def _sapien_camera(env) -> sapien.render.RenderCameraComponent:
     """The SAPIEN camera behind ManiSkill's wrist camera (one scene, simulated on the CPU).
-    Read directly, its pictures and matrices come as numpy arrays: ManiSkill's wrapper copies
-    each into a torch tensor first (0.5 ms of a 300 x 300 frame)."""
+    Read directly, its pictures and matrices come as numpy arrays, without the torch tensor
+    ManiSkill's wrapper copies each of them into first."""
     return env.unwrapped.scene.sensors["wrist_camera"].camera._render_cameras[0]
 
 

@@ -138,11 +138,11 @@ def test_bad_depth_raises_a_clear_value_error(predictor, depth, match):
 def test_bad_intrinsics_and_config_raise(net, predictor):
     with pytest.raises(ValueError, match="intrinsics"):
         predictor.predict(np.ones((480, 640), np.float32), np.eye(2))
-    with pytest.raises(ValueError, match="multiple of 12"):
+    with pytest.raises(ValueError, match="perception.out_size must be a multiple of 12 for ggcnn, got 100"):
         GGCNNPredictor.from_network(net, out_size=100)
-    with pytest.raises(ValueError, match="input_size=300"):
+    with pytest.raises(ValueError, match=r"perception.out_size must be the input_size=300 .*got 240"):
         GGCNNPredictor.from_network(net, card=WeightCard(), out_size=240)
-    with pytest.raises(ValueError, match="crop_size"):
+    with pytest.raises(ValueError, match="perception.crop_size must be an integer >= 1, got 0"):
         GGCNNPredictor.from_network(net, crop_size=0)
 
 
@@ -158,7 +158,7 @@ def test_predictor_loads_a_checkpoint_by_path_and_from_the_hydra_config(tmp_path
     depth, _ = _box_scene()
     ref = GGCNNPredictor.from_network(net).predict(depth, K)
     np.testing.assert_allclose(predictor.predict(depth, K).quality, ref.quality, atol=1e-6)
-    with pytest.raises(ValueError, match="network='ggcnn2'"):
+    with pytest.raises(ValueError, match="perception.network='ggcnn2' but the weights"):
         GGCNNPredictor(weights=str(path), network="ggcnn2")
 
 
@@ -274,14 +274,16 @@ def test_traced_network_still_checks_its_input_size():
     predictor = GGCNNPredictor.from_network(build_network("ggcnn2"))
     with pytest.raises(ValueError, match=r"multiples of 4, got \(301, 301\)"):
         predictor.forward(np.full((301, 301), 0.4, np.float32))
-    with pytest.raises(ValueError, match="trace must be true or false, got 'yes'"):
+    with pytest.raises(ValueError, match="perception.trace must be true or false, got 'yes'"):
         GGCNNPredictor.from_network(build_network("ggcnn2"), trace="yes")
 
 
-@pytest.mark.parametrize("precision", ["fp32", "bf16"])
-def test_outputs_do_not_depend_on_torch_threads(precision):
-    """What lets ``experiment.torch_threads`` be a speed setting only: one thread or two give the
-    same raw outputs to the bit on this machine."""
+@pytest.mark.parametrize(("precision", "atol"), [("fp32", 1e-5), ("bf16", 2e-2)])
+def test_torch_threads_change_the_outputs_by_rounding_at_most(precision, atol):
+    """One thread or two give the same raw outputs up to rounding (outputs of order 1; bfloat16
+    keeps 8 bits). Not to the bit: on ATen's AVX2 kernels the float32 sums split across threads
+    round differently (about 60 % of the outputs, by under 1e-6), and a pile diverges on any
+    difference, so records are reproducible at one ``experiment.torch_threads`` only."""
     torch.manual_seed(7)
     predictor = GGCNNPredictor.from_network(build_network("resunet"), precision=precision)
     depth = (0.45 + 0.05 * np.random.default_rng(7).standard_normal((300, 300))).astype(np.float32)
@@ -293,4 +295,4 @@ def test_outputs_do_not_depend_on_torch_threads(precision):
             outputs.append(predictor.forward(depth))
     finally:
         torch.set_num_threads(threads)
-    np.testing.assert_array_equal(outputs[0], outputs[1])
+    np.testing.assert_allclose(outputs[0], outputs[1], rtol=0, atol=atol)
