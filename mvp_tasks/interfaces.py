@@ -1,69 +1,34 @@
-"""The data types and plugin protocols shared by perception, mapping, planning and the arm.
+"""The plugin protocols the pick loop is written against: the detector, the viewpoint policy,
+the grasp map, the arm, the bins and the wrist camera. The data they pass lives in
+``mvp_tasks.datatypes`` (``GraspMaps`` and ``Grasp`` are re-exported here for plugin authors).
 
-Pure Python / numpy: nothing here imports sapien or mani_skill, so a real robot can reuse
-every consumer of these types.
+Pure Python / numpy: nothing here imports sapien or mani_skill, so a real robot that provides
+these protocols runs the pick loop unchanged.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-if TYPE_CHECKING:  # the arm's result types; annotations only, so no import cycle
-    from mvp_tasks.arm.clearance import ExecutableChoice, HeightField
-    from mvp_tasks.arm.outcome import FollowResult, GraspOutcome
+from mvp_tasks.datatypes import (
+    ExecutableChoice,
+    FollowResult,
+    Grasp,
+    GraspMaps,
+    GraspOutcome,
+    GridSpec,
+    HeightField,
+)
+from mvp_tasks.sensors.camera import WristFrame
+
+__all__ = ["PANDA_MAX_OPENING_M", "CroppedGraspMaps", "Grasp", "GraspMap", "GraspMaps", "GraspPredictor",
+           "PickBins", "PickingArm", "ViewpointPolicy", "WristCamera"]
 
 #: The Panda hand's maximum opening between the fingers, metres.
 PANDA_MAX_OPENING_M = 0.08
-
-
-@dataclass(frozen=True)
-class GraspMaps:
-    """Pixelwise grasp predictions over one depth image; all arrays (H, W) float32.
-
-    ``quality`` in [0, 1]; ``angle_rad`` is the grasp rotation about the camera axis in the
-    image plane, wrapped to [0, pi); ``width_px`` is the opening in image pixels.
-    """
-
-    quality: np.ndarray
-    angle_rad: np.ndarray
-    width_px: np.ndarray
-
-    def __post_init__(self) -> None:
-        shapes = {a.shape for a in (self.quality, self.angle_rad, self.width_px)}
-        if len(shapes) != 1 or len(next(iter(shapes))) != 2:
-            raise ValueError(f"GraspMaps: quality, angle_rad and width_px must share one (H, W) shape, got {shapes}")
-
-
-@dataclass(frozen=True)
-class Grasp:
-    """A top-down parallel-jaw grasp in the world frame (z up).
-
-    ``center_xyz``: the point between the fingertips at the grasp depth, metres;
-    ``angle_rad``: rotation of the finger axis about world z, [0, pi);
-    ``width_m``: the opening the detector asked for; ``quality`` in [0, 1];
-    ``entropy``: the grid cell's quality entropy (nats) when it came from a grid map.
-    """
-
-    center_xyz: np.ndarray
-    angle_rad: float
-    width_m: float
-    quality: float
-    entropy: float = float("nan")
-
-    def __post_init__(self) -> None:
-        c = np.asarray(self.center_xyz, dtype=np.float64).reshape(-1)
-        if c.shape != (3,) or not np.all(np.isfinite(c)):
-            raise ValueError(f"Grasp.center_xyz must be 3 finite numbers, got {self.center_xyz!r}")
-        object.__setattr__(self, "center_xyz", c)
-        if not np.isfinite(self.angle_rad):
-            raise ValueError(f"Grasp.angle_rad must be finite, got {self.angle_rad!r}")
-        object.__setattr__(self, "angle_rad", float(np.mod(self.angle_rad, np.pi)))
-        if not (np.isfinite(self.width_m) and self.width_m >= 0.0):
-            raise ValueError(f"Grasp.width_m must be a finite number >= 0, got {self.width_m!r}")
 
 
 @runtime_checkable
@@ -72,10 +37,24 @@ class GraspPredictor(Protocol):
 
     def predict(self, depth_m: np.ndarray, K: np.ndarray) -> GraspMaps:
         """Grasp maps for ``depth_m`` (metres, NaN where invalid): either ``GraspMaps`` the size
-        of ``depth_m``, or a ``perception.ggcnn.GraspPrediction`` on the detector's own crop grid
-        (its ``crop``, ``depth_m`` and ``valid``), as GG-CNN and the oracle give;
-        ``experiment.observation.to_world`` takes both."""
+        of ``depth_m``, or ``CroppedGraspMaps`` on the detector's own crop grid, as GG-CNN and
+        the oracle give; ``experiment.observation.to_world`` takes both."""
         ...
+
+
+@runtime_checkable
+class CroppedGraspMaps(Protocol):
+    """``GraspMaps`` on a detector's own grid (a crop of the frame, maybe resized): ``crop``
+    maps its pixels to the frame's (``crop.image_grid()``: the frame's row and column of every
+    output pixel), ``depth_m`` is the depth the detector saw there and ``valid`` where it was
+    valid (``perception.ggcnn.GraspPrediction``)."""
+
+    quality: np.ndarray
+    angle_rad: np.ndarray
+    width_px: np.ndarray
+    depth_m: np.ndarray
+    valid: np.ndarray
+    crop: object
 
 
 @runtime_checkable
@@ -84,9 +63,9 @@ class ViewpointPolicy(Protocol):
 
     The pick loop calls ``reset(start_xyz)`` once per attempt, then at every control step
     (10 Hz): ``wants_observation(camera_xyz)`` (if True it renders a frame, predicts and adds it
-    to the grasp map) and ``command(grid, camera_xyz)``; it stops reaching when ``command``
-    returns None and executes the first of ``grid.grasp_candidates(...)`` the hand can execute. Positions are camera positions in the world
-    frame (z up, metres above the bin floor).
+    to the grasp map) and ``command(grasp_map, camera_xyz)``; it stops reaching when ``command``
+    returns None and executes the first of ``grasp_map.grasp_candidates(...)`` the hand can
+    execute. Positions are camera positions in the world frame (z up, metres above the bin floor).
     """
 
     def reset(self, start_xyz: np.ndarray) -> None:
@@ -97,7 +76,7 @@ class ViewpointPolicy(Protocol):
         """Whether to take a view from ``camera_xyz`` at this control step."""
         ...
 
-    def command(self, grid, camera_xyz: np.ndarray) -> np.ndarray | None:
+    def command(self, grasp_map: GraspMap, camera_xyz: np.ndarray) -> np.ndarray | None:
         """Unit velocity (3,) in the world frame (|v| = 1), or None when the reach is over."""
         ...
 
@@ -111,9 +90,10 @@ class ViewpointPolicy(Protocol):
 class GraspMap(Protocol):
     """Where the pick loop keeps a reach's observations and gets its grasps from: the grid map
     (``mapping.grid_map.GridMap``) or the single-view baseline's best pixels
-    (``mapping.single_frame.SingleFrameGrasps``). ``spec`` is a ``mapping.grid_map.GridSpec``."""
+    (``mapping.single_frame.SingleFrameGrasps``): the ``map`` config group. ``spec``: the cells
+    its per-cell arrays cover."""
 
-    spec: object
+    spec: GridSpec
     edge_cells: int
 
     def reset(self, keep_failures: bool = True) -> None:
@@ -158,7 +138,6 @@ class PickingArm(Protocol):
 
     speed_mps: float
     control_period_s: float
-    grasp_width_margin_m: float
 
     @property
     def camera_xyz(self) -> np.ndarray:
@@ -187,33 +166,36 @@ class PickingArm(Protocol):
         """The wrist's turn rate toward a grasp angle about world z."""
         ...
 
-    def walls(self, heights_m: np.ndarray | None = None, origin_xy=(0.0, 0.0), cell_m: float = 0.005
-              ) -> HeightField:
-        """The bin's walls and floor, plus an observed surface, as the hand's clearance sees them."""
+    def height_field(self, heights_m: np.ndarray | None = None, grid: GridSpec | None = None) -> HeightField:
+        """What the hand would strike: the bin's walls and floor, plus an observed surface
+        ``heights_m`` over the cells of ``grid`` if given."""
         ...
 
-    def choose_grasp(self, candidates: Iterable[Grasp], surface: HeightField, grasp_depth_m: float,
+    def choose_grasp(self, candidates: Iterable[Grasp], field: HeightField, grasp_depth_m: float,
                      min_grip_depth_m: float) -> ExecutableChoice | None:
-        """The first candidate the hand can execute over ``surface`` (or the best, marked not)."""
+        """The first candidate the hand can execute over ``field`` (or the best, marked not)."""
         ...
 
-    def opening_for(self, grasp: Grasp) -> float:
-        """The fingers' opening for ``grasp``."""
-        ...
-
-    def execute_grasp(self, grasp: Grasp, surface: HeightField | None = None,
-                      yaw_rad: float | None = None) -> GraspOutcome:
-        """Pre-grasp, descend, close, lift and deliver; whether the drop bin got the object."""
+    def execute(self, choice: ExecutableChoice) -> GraspOutcome:
+        """Pre-grasp, descend, close, lift and deliver the choice as it is; whether the drop bin got it."""
         ...
 
 
 @runtime_checkable
 class PickBins(Protocol):
-    """What the pick loop asks the task about its bins (``tasks.clutter_bin.ClutterBinEnv``,
+    """What the pick loop asks the task about its bins and objects (``tasks.clutter_bin.ClutterBinEnv``,
     through ``env.unwrapped``)."""
 
     BIN_INNER_M: float
-    objects: list
+
+    @property
+    def object_count(self) -> int:
+        """Objects in the pile (in the bin or not)."""
+        ...
+
+    def object_name(self, index: int) -> str:
+        """The name of object ``index`` of the pile."""
+        ...
 
     def count_objects_in_bin(self) -> int:
         """Objects resting inside the pick bin."""
@@ -223,3 +205,11 @@ class PickBins(Protocol):
         """Objects delivered: inside the drop bin."""
         ...
 
+
+@runtime_checkable
+class WristCamera(Protocol):
+    """Where the pick loop's frames come from (``ClutterBinEnv``: the Panda's wrist camera)."""
+
+    def read_wrist_frame(self) -> WristFrame:
+        """The current depth frame, with its intrinsics and the camera's pose."""
+        ...

@@ -18,11 +18,11 @@ surface after being raised that far. numpy only (the simulator adapter builds th
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from mvp_tasks.interfaces import Grasp
+from mvp_tasks.datatypes import ExecutableChoice, Grasp, HeightField, YawOption
 
 #: Which parts of the hand must clear the observed surface (the fixtures: always the whole hand).
 SURFACE_PARTS = ("hand", "fingers")
@@ -95,48 +95,6 @@ def _convex_hull_2d(points: np.ndarray) -> np.ndarray:
     return np.array(lower[:-1] + upper[:-1])
 
 
-@dataclass(frozen=True)
-class HeightField:
-    """What a hand coming down from above would strike: walls, the floor and the observed surface.
-
-    The bin's inner square (side ``2 * bin_half_m``, centred on ``bin_center_xy``) is surrounded
-    by walls ``wall_top_m`` high; points within ``wall_margin_m`` of a wall's inner face count
-    as over it (tracking error and the contact offset); the floor is at z = 0. ``heights_m``
-    (J, K) gives the observed surface over cells of ``cell_m`` from ``origin_xy`` (``[ix, iy]``, x
-    along axis 0, as the grid map), NaN where nothing was seen; None: walls and floor only.
-    """
-
-    bin_half_m: float
-    wall_top_m: float
-    wall_margin_m: float = 0.01
-    bin_center_xy: tuple[float, float] = (0.0, 0.0)
-    heights_m: np.ndarray | None = None
-    origin_xy: tuple[float, float] = (0.0, 0.0)
-    cell_m: float = 0.005
-
-    def fixtures_at(self, xy: np.ndarray) -> np.ndarray:
-        """(N,) the height of the fixtures under world points ``xy`` (N, 2): the wall top over a
-        wall (and beyond it), the floor (0) inside the bin."""
-        return np.where(self.is_wall(xy), self.wall_top_m, 0.0)
-
-    def surface_at(self, xy: np.ndarray) -> np.ndarray:
-        """(N,) the observed surface under world points ``xy`` (N, 2); -inf where nothing was seen."""
-        xy = np.asarray(xy, dtype=np.float64)
-        h = np.full(len(xy), -np.inf)
-        if self.heights_m is not None:
-            n = np.array(self.heights_m.shape)
-            idx = np.floor((xy - np.asarray(self.origin_xy)) / self.cell_m).astype(np.int64)
-            on = np.all((idx >= 0) & (idx < n), axis=1)
-            seen = self.heights_m[idx[on, 0], idx[on, 1]]
-            h[on] = np.where(np.isfinite(seen), seen, -np.inf)
-        return h
-
-    def is_wall(self, xy: np.ndarray) -> np.ndarray:
-        """(N,) whether each world point counts as over a wall (or outside the bin)."""
-        rel = np.abs(np.asarray(xy, dtype=np.float64) - np.asarray(self.bin_center_xy))
-        return np.any(rel > self.bin_half_m - self.wall_margin_m, axis=1)
-
-
 def lowest_tcp_height(hand: HandShape, field: HeightField, xy, angle_rad: float, opening_m: float,
                       fixture_clearance_m: float = 0.005, surface_clearance_m: float = 0.0,
                       surface_parts: str = "hand") -> float:
@@ -155,19 +113,21 @@ def lowest_tcp_height(hand: HandShape, field: HeightField, xy, angle_rad: float,
     return float(np.max(np.maximum(clear, surface) - dz))
 
 
-@dataclass(frozen=True)
-class ExecutableChoice:
-    """The grasp ``choose_executable`` kept: its ``rank`` among the candidates (0: the best),
-    the yaw of the two equivalent ones (``angle_rad`` or + pi) and the finger opening that need
-    the least raise, the metres the TCP must be raised over the asked height, and whether the
-    fingertips then still grip."""
-
-    grasp: Grasp
-    rank: int
-    yaw_rad: float
-    opening_m: float
-    raised_m: float
-    executable: bool
+def yaw_options(hand: HandShape, field: HeightField | None, xy, tcp_z_m: float, angle_rad: float, opening_m: float,
+                min_tcp_height_m: float = 0.0, fixture_clearance_m: float = 0.005,
+                surface_parts: str = "hand") -> tuple[YawOption, YawOption]:
+    """Both equivalent yaws of a grasp (``angle_rad``, ``angle_rad + pi``: a parallel gripper is
+    symmetric, the hand and its camera are not), each with how far the TCP asked to ``tcp_z_m``
+    must rise to clear ``field`` at ``opening_m`` and stay above ``min_tcp_height_m``; with no
+    field, only that height counts."""
+    options = []
+    for yaw in (angle_rad, angle_rad + np.pi):
+        need = min_tcp_height_m
+        if field is not None:
+            need = max(need, lowest_tcp_height(hand, field, xy, yaw, opening_m, fixture_clearance_m, 0.0,
+                                               surface_parts))
+        options.append(YawOption(float(yaw), float(max(0.0, need - tcp_z_m))))
+    return tuple(options)
 
 
 def choose_executable(candidates: Iterable[Grasp], hand: HandShape, field: HeightField, grasp_depth_m: float,
@@ -189,22 +149,19 @@ def choose_executable(candidates: Iterable[Grasp], hand: HandShape, field: Heigh
     fallback = None
     fingertip_dz = float(np.min(hand.finger_dz))
     for rank, grasp in enumerate(candidates):
-        target = grasp.center_xyz[2] - grasp_depth_m
+        tcp_xyz = grasp.center_xyz - np.array([0.0, 0.0, grasp_depth_m])
         highest = max(grasp.center_xyz[2] - min_grip_depth_m - fingertip_dz, min_tcp_height_m + FLOOR_TOLERANCE_M)
-        asked = min(grasp.width_m + width_margin_m, max_opening_m)
         best = None
-        for opening in dict.fromkeys((asked, max_opening_m)):
-            for yaw in (grasp.angle_rad, grasp.angle_rad + np.pi):
-                need = max(min_tcp_height_m, lowest_tcp_height(hand, field, grasp.center_xyz, yaw, opening,
-                                                               fixture_clearance_m, 0.0, surface_parts))
-                raised = max(0.0, need - target)
-                if best is None or raised < best[2] - 1e-9:
-                    best = (yaw, opening, raised)
-            if target + best[2] <= highest + 1e-9:
+        for opening in dict.fromkeys((min(grasp.width_m + width_margin_m, max_opening_m), max_opening_m)):
+            yaws = yaw_options(hand, field, grasp.center_xyz, tcp_xyz[2], grasp.angle_rad, opening,
+                               min_tcp_height_m, fixture_clearance_m, surface_parts)
+            choice = ExecutableChoice(grasp, rank, tcp_xyz, float(opening), yaws, False)
+            if best is None or choice.raised_m < best.raised_m - 1e-9:
+                best = choice
+            if tcp_xyz[2] + best.raised_m <= highest + 1e-9:
                 break
-        executable = target + best[2] <= highest + 1e-9
-        choice = ExecutableChoice(grasp, rank, float(best[0]), float(best[1]), float(best[2]), bool(executable))
-        if executable:
-            return choice
-        fallback = fallback or choice
+        best = replace(best, executable=bool(tcp_xyz[2] + best.raised_m <= highest + 1e-9))
+        if best.executable:
+            return best
+        fallback = fallback or best
     return fallback

@@ -7,14 +7,14 @@ ranked grasp is executable (``arm.clearance``). A mixin of ``arm.panda.PandaArm`
 from __future__ import annotations
 
 from collections.abc import Iterable
+from dataclasses import replace
 
 import numpy as np
 
-from mvp_tasks.arm.clearance import ExecutableChoice, HeightField, choose_executable
+from mvp_tasks.arm.clearance import choose_executable, yaw_options
 from mvp_tasks.arm.kinematics import interpolate_poses, rotation_z
-from mvp_tasks.arm.outcome import GraspOutcome
-from mvp_tasks.arm.tuning import _FINGER_SQUEEZE_TARGET_M, _N_ARM, _PATH_STEP_M, _PATH_STEP_RAD
-from mvp_tasks.interfaces import Grasp
+from mvp_tasks.arm.tuning import FINGER_SQUEEZE_TARGET_M, N_ARM, PATH_STEP_M, PATH_STEP_RAD
+from mvp_tasks.datatypes import ExecutableChoice, Grasp, GraspOutcome, HeightField
 
 
 class Grasping:
@@ -33,40 +33,33 @@ class Grasping:
         z = np.array([0.0, 0.0, -1.0])
         return np.stack([np.cross(y, z), y, z], axis=1)
 
-    def _plan_grasp(self, grasp: Grasp, surface: HeightField | None, yaw_rad: float | None = None):
-        """Joint paths to the pre-grasp and down to the grasp, or None when neither yaw is reachable.
+    def _plan(self, choice: ExecutableChoice):
+        """Joint paths to the pre-grasp and down to the grasp, or None when no yaw is reachable.
 
-        Of the two equivalent yaws (a, a + pi: a parallel gripper is symmetric) it keeps the
-        one that needs the grasp raised least to clear the walls (and ``surface``, if given),
-        then the shorter motion; IK keeps joint 7 inside its limits, so at least one of them
-        usually fits. Returns (pre-grasp waypoints, descent waypoints, grasp pose, metres raised).
+        Of the choice's yaws it keeps the one that needs the least raise, then the shorter motion;
+        IK keeps joint 7 inside its limits, so at least one of them usually fits. Returns
+        (pre-grasp waypoints, descent waypoints, grasp pose, metres raised).
         """
         best = None
-        opening = self.opening_for(grasp)
-        yaws = (grasp.angle_rad, grasp.angle_rad + np.pi) if yaw_rad is None else (float(yaw_rad),)
-        for angle in yaws:
+        for option in choice.yaws:
             T_grasp = np.eye(4)
-            T_grasp[:3, :3] = self.tcp_rotation(angle)
-            T_grasp[:3, 3] = grasp.center_xyz
-            lowest = self.min_tcp_height_m
-            if self.avoid_walls:
-                lowest = self.lowest_tcp_height(angle, grasp.center_xyz[:2], opening, surface)
-            raised = float(max(0.0, lowest - grasp.center_xyz[2]))
-            T_grasp[2, 3] += raised
+            T_grasp[:3, :3] = self.tcp_rotation(option.yaw_rad)
+            T_grasp[:3, 3] = choice.tcp_xyz
+            T_grasp[2, 3] += option.raised_m
             T_pre = T_grasp.copy()
             T_pre[2, 3] += self.pregrasp_height_m
             q0 = self._q_full(self._q_cmd)
             to_pre, r1 = self._ik_tcp.solve_path(
-                interpolate_poses(self._ik_tcp.forward(q0), T_pre, _PATH_STEP_M, _PATH_STEP_RAD), q0)
+                interpolate_poses(self._ik_tcp.forward(q0), T_pre, PATH_STEP_M, PATH_STEP_RAD), q0)
             if not r1.converged:
                 continue
             down, r2 = self._ik_tcp.solve_path(
-                interpolate_poses(T_pre, T_grasp, _PATH_STEP_M, _PATH_STEP_RAD), to_pre[-1])
+                interpolate_poses(T_pre, T_grasp, PATH_STEP_M, PATH_STEP_RAD), to_pre[-1])
             if not r2.converged:
                 continue
-            cost = (round(raised, 4), float(np.sum(np.abs(np.diff(to_pre[:, :_N_ARM], axis=0)))))
+            cost = (round(option.raised_m, 4), float(np.sum(np.abs(np.diff(to_pre[:, :N_ARM], axis=0)))))
             if best is None or cost < best[0]:
-                best = (cost, to_pre[:, :_N_ARM], down[:, :_N_ARM], T_grasp, raised)
+                best = (cost, to_pre[:, :N_ARM], down[:, :N_ARM], T_grasp, option.raised_m)
         return None if best is None else best[1:]
 
     def choose_grasp(self, candidates: Iterable[Grasp], surface: HeightField, grasp_depth_m: float,
@@ -78,10 +71,29 @@ class Grasping:
         ``avoid_walls``. None without candidates."""
         if not self.avoid_walls:
             best = next(iter(candidates), None)
-            return None if best is None else ExecutableChoice(best, 0, best.angle_rad, self.opening_for(best), 0.0, True)
+            if best is None:
+                return None
+            asked = replace(best, center_xyz=best.center_xyz - np.array([0.0, 0.0, grasp_depth_m]))
+            return replace(self.as_choice(asked, surface), grasp=best)
         return choose_executable(candidates, self.hand_shape, surface, grasp_depth_m, min_grip_depth_m,
                                  self.grasp_width_margin_m, self.max_opening_m, self.min_tcp_height_m,
                                  self.wall_clearance_m, self.surface_parts)
+
+    def as_choice(self, grasp: Grasp, surface: HeightField | None = None, yaw_rad: float | None = None
+                  ) -> ExecutableChoice:
+        """``grasp`` as it is, its centre the TCP's target: opened to ``opening_for(grasp)``, at both
+        yaws (or ``yaw_rad``, ``angle_rad`` or ``angle_rad + pi``), each raised to clear ``surface``
+        (default: the walls and floor) with ``avoid_walls``, else to ``min_tcp_height_m`` only."""
+        opening = self.opening_for(grasp)
+        field = (self.height_field() if surface is None else surface) if self.avoid_walls else None
+        yaws = yaw_options(self.hand_shape, field, grasp.center_xyz, grasp.center_xyz[2], grasp.angle_rad, opening,
+                           self.min_tcp_height_m, self.wall_clearance_m, self.surface_parts)
+        if yaw_rad is not None:
+            if abs(np.sin(yaw_rad - grasp.angle_rad)) > 1e-6:
+                raise ValueError(f"execute_grasp: yaw_rad must be the grasp's angle {grasp.angle_rad} or that + pi, "
+                                 f"got {yaw_rad}")
+            yaws = (min(yaws, key=lambda option: abs(np.sin((option.yaw_rad - yaw_rad) / 2))),)
+        return ExecutableChoice(grasp, 0, grasp.center_xyz, opening, yaws, True)
 
     def opening_for(self, grasp: Grasp) -> float:
         """The finger opening for ``grasp``: its width plus ``grasp_width_margin_m``, at most ``max_opening_m``."""
@@ -89,25 +101,23 @@ class Grasping:
 
     def execute_grasp(self, grasp: Grasp, surface: HeightField | None = None, yaw_rad: float | None = None
                       ) -> GraspOutcome:
+        """Execute ``grasp`` as it is (``as_choice``): its centre is where the TCP goes."""
+        return self.execute(self.as_choice(grasp, surface, yaw_rad))
+
+    def execute(self, choice: ExecutableChoice) -> GraspOutcome:
         """Pre-grasp, open, timed descent, close, lift, transport and release; never raises for a failure.
 
-        ``grasp.center_xyz`` is where the TCP (fingertip centre, link ``panda_hand_tcp``)
-        goes, raised to ``min_tcp_height_m`` at least and, with ``avoid_walls``, until the
-        hand and the fingers at their opening clear ``surface`` (walls, floor and the observed
-        surface; default: the walls and floor only); ``grasp.angle_rad`` is the finger-closing
-        axis about world z; ``yaw_rad`` (``angle_rad`` or ``angle_rad + pi``) forces one of the two
-        equivalent hand yaws instead of the one that needs the least raise.
-        See ``GraspOutcome`` for the reasons and the times.
+        The choice is executed as it is: the TCP (fingertip centre, link ``panda_hand_tcp``) goes
+        to ``choice.tcp_xyz`` raised by its yaw's ``raised_m``, the fingers open to
+        ``choice.opening_m``, the finger-closing axis at that yaw. See ``GraspOutcome`` for the
+        reasons and the times.
         """
         self._bind()
         env = self._env
         self._peak_fixture_force_n, self._collided, self._raised_m = 0.0, ("", ""), 0.0
         self.timed_paths = {}
         in_drop_bin = env.count_objects_in_drop_bin()
-        if yaw_rad is not None and abs(np.sin(yaw_rad - grasp.angle_rad)) > 1e-6:
-            raise ValueError(f"execute_grasp: yaw_rad must be the grasp's angle {grasp.angle_rad} or that + pi, "
-                             f"got {yaw_rad}")
-        plan = self._plan_grasp(grasp, surface, yaw_rad)
+        plan = self._plan(choice)
         if plan is None:
             return self._outcome("unreachable", detail="no IK path to the pre-grasp or the grasp", phase="plan")
         to_pre, down, T_grasp, self._raised_m = plan
@@ -119,12 +129,12 @@ class Grasping:
         status = self._run(timed_pre)
         if status != "done":
             return self._abandon(status, "pregrasp")
-        self._move_fingers(self.opening_for(grasp) / 2)
+        self._move_fingers(choice.opening_m / 2)
         status = self._run(timed_down, stop_on_objects=True, require_convergence=False)
         if status == "collision":
             return self._abandon(status, "descent")
         finger_angle = self.finger_angle_rad  # measured while the fingers are still open
-        self._move_fingers(_FINGER_SQUEEZE_TARGET_M)
+        self._move_fingers(FINGER_SQUEEZE_TARGET_M)
         closed_s, opening = self.sim_time_s, self.opening_m
         pinched = self._contacts().pinched_objects
         held = min(pinched) if pinched and opening > 1e-3 else None

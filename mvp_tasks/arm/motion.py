@@ -10,13 +10,13 @@ from mvp_tasks.arm.contacts import ContactReading
 from mvp_tasks.arm.kinematics import DifferentialIK, interpolate_poses
 from mvp_tasks.arm.timing import TimedPath, time_joint_path
 from mvp_tasks.arm.tuning import (
-    _BLOCKED_M,
-    _CONVERGED_RAD,
-    _N_ARM,
-    _PATH_STEP_M,
-    _PATH_STEP_RAD,
-    _STILL_FINGER_MPS,
-    _STILL_RADPS,
+    BLOCKED_M,
+    CONVERGED_RAD,
+    N_ARM,
+    PATH_STEP_M,
+    PATH_STEP_RAD,
+    STILL_FINGER_MPS,
+    STILL_RADPS,
 )
 
 
@@ -29,10 +29,10 @@ class JointMotion:
 
     def _servo(self, q: np.ndarray, qd: np.ndarray, finger_m: float) -> None:
         """Set the PD targets (positions + velocity feed-forward) and step physics once."""
-        for joint, qi, vi in zip(self._joints[:_N_ARM], q, qd):
+        for joint, qi, vi in zip(self._joints[:N_ARM], q, qd):
             joint.set_drive_target(float(qi))
             joint.set_drive_velocity_target(float(vi))
-        for joint in self._joints[_N_ARM:]:
+        for joint in self._joints[N_ARM:]:
             joint.set_drive_target(float(finger_m))
             joint.set_drive_velocity_target(0.0)
         before = self._qpos()
@@ -49,7 +49,7 @@ class JointMotion:
 
     def _hold(self, steps: int = 1) -> None:
         for _ in range(steps):
-            self._servo(self._q_cmd, np.zeros(_N_ARM), self._finger_cmd)
+            self._servo(self._q_cmd, np.zeros(N_ARM), self._finger_cmd)
 
     # ------------------------------------------------------------------ timed motions
 
@@ -62,7 +62,7 @@ class JointMotion:
         return timed
 
     def _run(self, timed: TimedPath, watch_fixtures: bool = True, stop_on_objects: bool = False,
-             require_convergence: bool = True, tolerance_rad: float = _CONVERGED_RAD) -> str:
+             require_convergence: bool = True, tolerance_rad: float = CONVERGED_RAD) -> str:
         """Follow a timed joint path, then let it settle; "done", "collision", "contact" or "timeout".
 
         On a collision (robot vs fixtures over ``collision_force_n``) or, with
@@ -77,8 +77,8 @@ class JointMotion:
             else:
                 self._q_cmd = timed.q[-1].copy()
                 q = self._qpos()
-                if (np.max(np.abs(q[:_N_ARM] - self._q_cmd)) < tolerance_rad
-                        and np.max(self._speeds[:_N_ARM]) < _STILL_RADPS):
+                if (np.max(np.abs(q[:N_ARM] - self._q_cmd)) < tolerance_rad
+                        and np.max(self._speeds[:N_ARM]) < STILL_RADPS):
                     return "done"
                 self._hold()
             if watch:
@@ -95,14 +95,14 @@ class JointMotion:
         return "timeout" if require_convergence else "done"
 
     def _stop_here(self) -> None:
-        self._q_cmd = self._qpos()[:_N_ARM].copy()
+        self._q_cmd = self._qpos()[:N_ARM].copy()
         self._hold()
 
     def _move_fingers(self, target_m: float) -> None:
         """Ramp the finger targets to ``target_m``, each finger at half ``gripper_speed_mps``.
 
         Done once the fingers are still and either the ramp is over or they are blocked (held
-        back over ``_BLOCKED_M`` by what they close on, where the target jumps to ``target_m``
+        back over ``BLOCKED_M`` by what they close on, where the target jumps to ``target_m``
         at once: when closing, the squeeze); at most the ramp time plus ``settle_timeout_s``.
         """
         rate = 0.5 * self.gripper_speed_mps * self._sim_dt
@@ -111,9 +111,9 @@ class JointMotion:
         for _ in range(ramp_steps + int(round(self.settle_timeout_s / self._sim_dt))):
             self._finger_cmd += float(np.clip(target_m - self._finger_cmd, -rate, rate))
             self._hold()
-            fingers = self._qpos()[_N_ARM:]
-            still = still + 1 if np.max(self._speeds[_N_ARM:]) < _STILL_FINGER_MPS else 0
-            blocked = np.max(np.abs(fingers - self._finger_cmd)) > _BLOCKED_M
+            fingers = self._qpos()[N_ARM:]
+            still = still + 1 if np.max(self._speeds[N_ARM:]) < STILL_FINGER_MPS else 0
+            blocked = np.max(np.abs(fingers - self._finger_cmd)) > BLOCKED_M
             if still >= 3 and (abs(self._finger_cmd - target_m) < 1e-12 or blocked):
                 break
         self._finger_cmd = float(target_m)
@@ -122,5 +122,5 @@ class JointMotion:
     def _line(self, ik: DifferentialIK, T_goal: np.ndarray) -> np.ndarray | None:
         """Joint waypoints of a straight Cartesian line of ``ik``'s link from the commanded pose."""
         q = self._q_full(self._q_cmd)
-        path, result = ik.solve_path(interpolate_poses(ik.forward(q), T_goal, _PATH_STEP_M, _PATH_STEP_RAD), q)
-        return path[:, :_N_ARM] if result.converged else None
+        path, result = ik.solve_path(interpolate_poses(ik.forward(q), T_goal, PATH_STEP_M, PATH_STEP_RAD), q)
+        return path[:, :N_ARM] if result.converged else None

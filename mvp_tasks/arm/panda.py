@@ -22,13 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mvp_tasks.arm.clearance import (
-    SURFACE_PARTS,
-    HandShape,
-    HeightField,
-    footprint_samples,
-    lowest_tcp_height,
-)
+from mvp_tasks.arm.clearance import SURFACE_PARTS, HandShape, footprint_samples, lowest_tcp_height
 from mvp_tasks.arm.contacts import ContactMonitor
 from mvp_tasks.arm.grasping import Grasping
 from mvp_tasks.arm.kinematics import DifferentialIK
@@ -40,12 +34,21 @@ from mvp_tasks.arm.timing import (
     TimedPath,
 )
 from mvp_tasks.arm.tuning import (
-    _N_ARM,
-    _WALL_MARGIN_M,
+    N_ARM,
+    WALL_MARGIN_M,
 )
+from mvp_tasks.datatypes import GridSpec, HeightField
 from mvp_tasks.interfaces import PANDA_MAX_OPENING_M
-from mvp_tasks.tasks.clutter_bin import HOME_QPOS
-from mvp_tasks.validation import check_choice
+from mvp_tasks.tasks.robot import HOME_QPOS
+from mvp_tasks.validation import (
+    check_below,
+    check_bool,
+    check_choice,
+    check_fraction,
+    check_in_range,
+    check_nonnegative,
+    check_positive,
+)
 
 #: The start jitter laws of ``PandaArm.start_jitter``.
 START_JITTERS = ("normal", "uniform")
@@ -58,28 +61,30 @@ class PandaArm(Reaching, Grasping, JointMotion):
     ``attach(env)``. Distances in metres, world frame (z up, origin at the bin floor's
     centre).
 
-    ``speed_mps``: the reaching speed the caller multiplies the controller's unit
-    directions by (the paper: 0.1 m/s); ``control_period_s``: the default ``follow`` step
-    (10 Hz); ``z_max_m`` / ``z_min_m``: the camera's start and final heights; the camera is
-    kept inside them and within ``workspace_half_xy_m`` of the bin centre; ``start_xy_m`` +
-    a seeded draw of ``start_jitter_m`` (``start_jitter="normal"``: N(0, start_jitter_m) per
-    axis, the authors' code, clipped to the workspace; ``"uniform"``: +-start_jitter_m): the start. ``pregrasp_height_m``: above the grasp;
-    the fingers open to ``width + grasp_width_margin_m``, at most ``max_opening_m``;
-    ``min_tcp_height_m``: the lowest fingertip centre (TCP) above the bin floor a grasp may
-    ask for (the fingertips reach ~1 cm below it); ``lift_height_m``: TCP height of the lift
-    and transport; ``release_height_m``: the TCP goes down to this height over the drop bin
-    before the fingers open (an object released from the transport height bounces out); ``velocity_scale`` / ``acceleration_scale``: fractions of the Panda's
-    joint limits for the timed motions; ``gripper_speed_mps``: the rate the opening
-    changes; ``collision_force_n``: a contact force between robot and bins/ground above this
-    aborts the motion (``"collision"``); ``contact_stop_force_n``: the descent stops when
-    the robot presses an object this hard (as a real arm's contact threshold would), and
-    the gripper closes there; ``settle_timeout_s``: how long a motion may take to converge
-    after its trajectory (else ``"timeout"``); ``avoid_walls``: raise a grasp until the hand
-    and the fingers at their opening (the Panda hand is ~20 cm long along the finger axis) clear
-    the bin walls and the floor by ``wall_clearance_m`` and the observed surface it is given
-    (``arm.clearance``), the observed surface by the fingers only (``surface_parts="fingers"``:
-    the palm pushes aside the objects it meets, and stops on contact) or by the whole hand
-    (``"hand"``); ``seed``: the start jitter's stream.
+    ``speed_mps``: the reaching speed the caller multiplies the controller's unit directions by
+    (the paper: 0.1 m/s); ``control_period_s``: the default ``follow`` step (10 Hz);
+    ``z_max_m`` / ``z_min_m``: the camera's start and final heights; the camera is kept inside them and
+    within ``workspace_half_xy_m`` of the bin centre; ``start_xy_m`` + a seeded draw of
+    ``start_jitter_m`` (``start_jitter="normal"``: N(0, start_jitter_m) per axis, the authors'
+    code, clipped to the workspace; ``"uniform"``: +-start_jitter_m): the start.
+    ``pregrasp_height_m``: above the grasp; the fingers open to
+    ``width + grasp_width_margin_m``, at most ``max_opening_m``; ``min_tcp_height_m``: the lowest
+    fingertip centre (TCP) above the bin floor a grasp may ask for (the fingertips reach ~1 cm
+    below it); ``lift_height_m``: TCP height of the lift and transport; ``release_height_m``:
+    the TCP goes down to this height over the drop bin before the fingers open (an object
+    released from the transport height bounces out); ``velocity_scale`` /
+    ``acceleration_scale``: fractions of the Panda's joint limits for the timed motions;
+    ``gripper_speed_mps``: the rate the opening changes; ``collision_force_n``: a contact force
+    between robot and bins/ground above this aborts the motion (``"collision"``);
+    ``contact_stop_force_n``: the descent stops when the robot presses an object this hard (as a
+    real arm's contact threshold would), and the gripper closes there; ``settle_timeout_s``: how
+    long a motion may take to converge after its trajectory (else ``"timeout"``);
+    ``avoid_walls``: raise a grasp until the hand and the fingers at their opening (the Panda
+    hand is ~20 cm long along the finger axis) clear the bin walls and the floor by
+    ``wall_clearance_m`` and the observed surface it is given (``arm.clearance``), the observed
+    surface by the fingers only (``surface_parts="fingers"``: the palm pushes aside the objects
+    it meets, and stops on contact) or by the whole hand (``"hand"``); ``seed``: the start
+    jitter's stream.
     """
 
     def __init__(self, env=None, speed_mps: float = 0.1, control_period_s: float = 0.1,
@@ -94,27 +99,21 @@ class PandaArm(Reaching, Grasping, JointMotion):
                  avoid_walls: bool = True, wall_clearance_m: float = 0.005, surface_parts: str = "hand",
                  seed: int = 0):
         positive = dict(speed_mps=speed_mps, control_period_s=control_period_s, z_max_m=z_max_m,
-                        z_min_m=z_min_m, pregrasp_height_m=pregrasp_height_m, max_opening_m=max_opening_m,
+                        z_min_m=z_min_m, pregrasp_height_m=pregrasp_height_m,
                         min_tcp_height_m=min_tcp_height_m, lift_height_m=lift_height_m,
                         release_height_m=release_height_m,
-                        velocity_scale=velocity_scale, acceleration_scale=acceleration_scale,
                         gripper_speed_mps=gripper_speed_mps, collision_force_n=collision_force_n,
                         contact_stop_force_n=contact_stop_force_n, settle_timeout_s=settle_timeout_s,
                         workspace_half_xy_m=workspace_half_xy_m)
         for name, value in positive.items():
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"arm.{name} must be a positive number, got {value!r}")
-        if z_min_m >= z_max_m:
-            raise ValueError(f"arm.z_min_m must be below arm.z_max_m={z_max_m}, got {z_min_m}")
-        if not 0 < velocity_scale <= 1 or not 0 < acceleration_scale <= 1:
-            raise ValueError(f"arm.velocity_scale and arm.acceleration_scale must be in (0, 1], got "
-                             f"{velocity_scale} and {acceleration_scale}")
-        if max_opening_m > PANDA_MAX_OPENING_M:
-            raise ValueError(f"arm.max_opening_m must be <= {PANDA_MAX_OPENING_M}, got {max_opening_m}")
+            check_positive(f"arm.{name}", value)
+        check_below("arm.z_min_m", z_min_m, "arm.z_max_m", z_max_m)
+        check_fraction("arm.velocity_scale", velocity_scale)
+        check_fraction("arm.acceleration_scale", acceleration_scale)
+        check_in_range("arm.max_opening_m", max_opening_m, 0.0, PANDA_MAX_OPENING_M, "m", low_open=True)
         for name, value in dict(start_jitter_m=start_jitter_m, grasp_width_margin_m=grasp_width_margin_m,
                                 wall_clearance_m=wall_clearance_m).items():
-            if not (np.isfinite(value) and value >= 0):
-                raise ValueError(f"arm.{name} must be a number >= 0, got {value!r}")
+            check_nonnegative(f"arm.{name}", value)
         self.speed_mps = float(speed_mps)
         self.control_period_s = float(control_period_s)
         self.z_max_m, self.z_min_m = float(z_max_m), float(z_min_m)
@@ -134,11 +133,9 @@ class PandaArm(Reaching, Grasping, JointMotion):
         self.collision_force_n = float(collision_force_n)
         self.contact_stop_force_n = float(contact_stop_force_n)
         self.settle_timeout_s = float(settle_timeout_s)
-        self.avoid_walls = bool(avoid_walls)
+        self.avoid_walls = check_bool("arm.avoid_walls", avoid_walls)
         self.wall_clearance_m = float(wall_clearance_m)
-        if surface_parts not in SURFACE_PARTS:
-            raise ValueError(f"arm.surface_parts must be one of {SURFACE_PARTS}, got {surface_parts!r}")
-        self.surface_parts = surface_parts
+        self.surface_parts = check_choice("arm.surface_parts", surface_parts, SURFACE_PARTS)
         self.reseed(seed)
         #: Set to a list to record (sim_time_s, camera_xyz, tcp_xyz) after every physics step.
         self.trace: list | None = None
@@ -185,11 +182,11 @@ class PandaArm(Reaching, Grasping, JointMotion):
         self._camera_link = links[index("camera_link")]
         self._tcp_link = links[index("panda_hand_tcp")]
         self._finger_links = (links[index("panda_leftfinger")], links[index("panda_rightfinger")])
-        self._ik_camera = DifferentialIK(self._model, index("camera_link"), _N_ARM, limits[:, 0], limits[:, 1],
+        self._ik_camera = DifferentialIK(self._model, index("camera_link"), N_ARM, limits[:, 0], limits[:, 1],
                                          base, HOME_QPOS)
-        self._ik_tcp = DifferentialIK(self._model, index("panda_hand_tcp"), _N_ARM, limits[:, 0], limits[:, 1],
+        self._ik_tcp = DifferentialIK(self._model, index("panda_hand_tcp"), N_ARM, limits[:, 0], limits[:, 1],
                                       base, HOME_QPOS)
-        self._finger_limits = limits[_N_ARM:, :]
+        self._finger_limits = limits[N_ARM:, :]
         self._joints = art.get_active_joints()
         self._sim_dt = 1.0 / env.sim_freq
         fixtures = [a._objs[0].name for key, a in env.scene.actors.items()
@@ -201,11 +198,11 @@ class PandaArm(Reaching, Grasping, JointMotion):
         self._bin_half_m = env.BIN_INNER_M / 2
         self._wall_top_m = env.BIN_WALL_HEIGHT_M
         q = self._qpos()
-        self._q_cmd = q[:_N_ARM].copy()
-        self._finger_cmd = float(q[_N_ARM])
+        self._q_cmd = q[:N_ARM].copy()
+        self._finger_cmd = float(q[N_ARM])
         self._speeds = np.zeros(len(q))
         self._camera_ref = self._ik_camera.forward(q)
-        self._home_camera_rotation = self._ik_camera.forward(np.concatenate([HOME_QPOS, q[_N_ARM:]]))[:3, :3]
+        self._home_camera_rotation = self._ik_camera.forward(np.concatenate([HOME_QPOS, q[N_ARM:]]))[:3, :3]
         self._hand = self._hand_shape(links)
 
     def _hand_shape(self, links) -> HandShape:
@@ -245,18 +242,17 @@ class PandaArm(Reaching, Grasping, JointMotion):
         self._bind()
         return self._hand
 
-    def walls(self, heights_m: np.ndarray | None = None, origin_xy=(0.0, 0.0), cell_m: float = 0.005
-              ) -> HeightField:
-        """The pick bin's walls and floor, with an observed surface ``heights_m`` inside if given."""
+    def height_field(self, heights_m: np.ndarray | None = None, grid: GridSpec | None = None) -> HeightField:
+        """What the hand would strike: the pick bin's walls and floor, with an observed surface
+        ``heights_m`` over the cells of ``grid`` if given."""
         self._bind()
-        return HeightField(self._bin_half_m, self._wall_top_m, _WALL_MARGIN_M, (0.0, 0.0), heights_m,
-                           tuple(origin_xy), cell_m)
+        return HeightField(self._bin_half_m, self._wall_top_m, WALL_MARGIN_M, (0.0, 0.0), heights_m, grid)
 
     def lowest_tcp_height(self, angle_rad: float, xy, opening_m: float, surface: HeightField | None = None
                           ) -> float:
         """The lowest TCP height at which the hand at this yaw, xy and opening clears ``surface``
         (default: the bin's walls and floor) and ``min_tcp_height_m``."""
-        field = self.walls() if surface is None else surface
+        field = self.height_field() if surface is None else surface
         return max(self.min_tcp_height_m, lowest_tcp_height(self.hand_shape, field, xy, angle_rad, opening_m,
                                                             self.wall_clearance_m, 0.0, self.surface_parts))
 
@@ -290,7 +286,7 @@ class PandaArm(Reaching, Grasping, JointMotion):
         """The measured distance between the fingers."""
         self._bind()
         q = self._qpos()
-        return float(q[_N_ARM] + q[_N_ARM + 1])
+        return float(q[N_ARM] + q[N_ARM + 1])
 
     @property
     def finger_angle_rad(self) -> float:
@@ -308,4 +304,4 @@ class PandaArm(Reaching, Grasping, JointMotion):
         return np.asarray(self._art.get_qpos(), dtype=np.float64)
 
     def _q_full(self, q_arm: np.ndarray) -> np.ndarray:
-        return np.concatenate([q_arm, self._qpos()[_N_ARM:]])
+        return np.concatenate([q_arm, self._qpos()[N_ARM:]])

@@ -9,9 +9,9 @@ from __future__ import annotations
 import numpy as np
 
 from mvp_tasks.arm.kinematics import interpolate_poses, rotation_z
-from mvp_tasks.arm.outcome import FollowResult
-from mvp_tasks.arm.tuning import _N_ARM, _PATH_STEP_M, _PATH_STEP_RAD, _START_CONVERGED_RAD
-from mvp_tasks.tasks.clutter_bin import HOME_QPOS
+from mvp_tasks.arm.tuning import N_ARM, PATH_STEP_M, PATH_STEP_RAD, START_CONVERGED_RAD
+from mvp_tasks.datatypes import FollowResult
+from mvp_tasks.tasks.robot import HOME_QPOS
 
 
 class Reaching:
@@ -55,17 +55,17 @@ class Reaching:
         T[:3, :3] = self._home_camera_rotation
         T[:3, 3] = target_xyz
         q_now = self._qpos()
-        self._q_cmd = q_now[:_N_ARM].copy()  # start from where the arm is (after a reset, a pick)
-        goal = self._ik_camera.solve(T, np.concatenate([HOME_QPOS, q_now[_N_ARM:]]), max_iterations=200)
+        self._q_cmd = q_now[:N_ARM].copy()  # start from where the arm is (after a reset, a pick)
+        goal = self._ik_camera.solve(T, np.concatenate([HOME_QPOS, q_now[N_ARM:]]), max_iterations=200)
         if not goal.converged:
             raise ValueError(f"move_to_start: camera_xyz={target_xyz.tolist()} is out of the arm's reach "
                              f"({goal.reason})")
         start = self._ik_camera.forward(self._q_full(self._q_cmd))
         path, result = self._ik_camera.solve_path(
-            interpolate_poses(start, T, _PATH_STEP_M, _PATH_STEP_RAD), self._q_full(self._q_cmd))
-        waypoints = path[:, :_N_ARM] if result.converged else np.stack([self._q_cmd, goal.q[:_N_ARM]])
+            interpolate_poses(start, T, PATH_STEP_M, PATH_STEP_RAD), self._q_full(self._q_cmd))
+        waypoints = path[:, :N_ARM] if result.converged else np.stack([self._q_cmd, goal.q[:N_ARM]])
         self._finger_cmd = self._finger_limits[0, 1]  # fully open while reaching
-        self._run(self._time(waypoints), watch_fixtures=False, tolerance_rad=_START_CONVERGED_RAD)
+        self._run(self._time(waypoints), watch_fixtures=False, tolerance_rad=START_CONVERGED_RAD)
         self._steps = 0
         self._camera_ref = T
 
@@ -96,7 +96,7 @@ class Reaching:
         clipped = bool(np.any(np.abs(target[:3, 3] - wanted) > 1e-12))
         target[:3, :3] = rotation_z(yaw_rate_radps * dt_s) @ target[:3, :3]
         result = self._ik_camera.solve(target, self._q_full(self._q_cmd), max_iterations=20)
-        dq = result.q[:_N_ARM] - self._q_cmd
+        dq = result.q[:N_ARM] - self._q_cmd
         reason = result.reason
         if result.converged and np.any(np.abs(dq) > self.velocity_limits_radps * dt_s):
             reason = "velocity_limit"
@@ -106,6 +106,6 @@ class Reaching:
         q0, qd = self._q_cmd.copy(), dq / dt_s
         for i in range(1, n + 1):
             self._servo(q0 + dq * (i / n), qd, self._finger_cmd)
-        self._q_cmd = result.q[:_N_ARM].copy()
+        self._q_cmd = result.q[:N_ARM].copy()
         self._camera_ref = target
         return FollowResult(True, "ok", target[:3, 3].copy(), clipped)

@@ -1,21 +1,21 @@
 """Tolerances and step sizes of the Panda driver (``arm.panda``, ``arm.reaching``, ``arm.grasping``)."""
 
 #: Arm joints of the Panda (the two finger joints follow).
-_N_ARM = 7
+N_ARM = 7
 #: Finger drive target when closing: below the joint's lower limit (0) so that the fingers
 #: keep squeezing with stiffness * (q + offset) on whatever they hold.
-_FINGER_SQUEEZE_TARGET_M = -0.01
+FINGER_SQUEEZE_TARGET_M = -0.01
 #: A motion has converged when every joint is this close to its target and nearly still
 #: (loose enough for the sag a held object causes; the start pose waits for a tighter fit).
-_CONVERGED_RAD = 3e-3
-_START_CONVERGED_RAD = 2e-4
-_STILL_RADPS = 0.02
-_STILL_FINGER_MPS = 2e-3
+CONVERGED_RAD = 3e-3
+START_CONVERGED_RAD = 2e-4
+STILL_RADPS = 0.02
+STILL_FINGER_MPS = 2e-3
 #: Fingers this far behind their ramping target, and still, are blocked by what they hold.
-_BLOCKED_M = 3e-3
+BLOCKED_M = 3e-3
 #: Hand points closer than this (horizontally) to a wall's inner face count as over the wall:
 #: tracking error and PhysX's contact offset (4 mm) together.
-_WALL_MARGIN_M = 0.01
+WALL_MARGIN_M = 0.01
 #: Cartesian spacing of the IK waypoints of a straight-line motion.
-_PATH_STEP_M = 0.01
-_PATH_STEP_RAD = 0.05
+PATH_STEP_M = 0.01
+PATH_STEP_RAD = 0.05

@@ -14,11 +14,12 @@ from mani_skill.utils.structs.types import SceneConfig, SimConfig
 
 from mvp_tasks.objects.model import ObjectModel
 from mvp_tasks.objects.procedural import ProceduralObjectSet
+from mvp_tasks.sensors.camera import WristFrame
 from mvp_tasks.sensors.depth import D435Depth, IdealDepth
-from mvp_tasks.tasks.robot import PandaD435
+from mvp_tasks.tasks.robot import HOME_QPOS, PandaD435
 from mvp_tasks.tasks.settling import PileReport, PileSettling
-from mvp_tasks.tasks.wrist_camera import WRIST_SHADERS, depth_shader_config
-from mvp_tasks.validation import check_choice, check_int
+from mvp_tasks.tasks.wrist_camera import WRIST_SHADERS, depth_shader_config, read_wrist_frame
+from mvp_tasks.validation import check_below, check_choice, check_int
 
 
 @register_env("ClutterBin-v1", max_episode_steps=100_000)
@@ -61,13 +62,10 @@ class ClutterBinEnv(PileSettling, BaseEnv):
     def __init__(self, *args, robot_uids="panda_d435", num_objects: int = 20, num_adversarial: int | None = None,
                  object_set=None, sensor: IdealDepth | None = None, wave_size: int = 4, max_respawns: int = 5,
                  wrist_shader: str = "depth", **kwargs):
-        num_objects = check_int("task.num_objects", num_objects, 0)
-        if num_objects > 60:
-            raise ValueError(f"task.num_objects must be in [0, 60], got {num_objects}")
+        num_objects = check_int("task.num_objects", num_objects, 0, 60)
         num_adversarial = num_objects // 2 if num_adversarial is None else num_adversarial
         num_adversarial = check_int("task.num_adversarial", num_adversarial, 0)
-        if num_adversarial > num_objects:
-            raise ValueError(f"task.num_adversarial must be in [0, num_objects={num_objects}], got {num_adversarial}")
+        check_below("task.num_adversarial", num_adversarial, "task.num_objects", num_objects, inclusive=True)
         wave_size = check_int("task.wave_size", wave_size, 1)
         max_respawns = check_int("task.max_respawns", max_respawns, 0)
         self.num_objects = num_objects
@@ -98,7 +96,8 @@ class ClutterBinEnv(PileSettling, BaseEnv):
     @property
     def _default_sensor_configs(self):
         s = self.sensor
-        shader = {"shader_config": depth_shader_config()} if self.wrist_shader == "depth" else {"shader_pack": "minimal"}
+        shader = ({"shader_config": depth_shader_config()} if self.wrist_shader == "depth"
+                  else {"shader_pack": "minimal"})
         return [CameraConfig("wrist_camera", pose=sapien.Pose(), width=s.width, height=s.height, fov=s.fov_y_rad,
                              near=0.01, far=10.0, mount=self.agent.robot.links_map[PandaD435.camera_link_name],
                              **shader)]
@@ -169,7 +168,8 @@ class ClutterBinEnv(PileSettling, BaseEnv):
         self.agent.reset(qpos)
         # hold the arm where it is while the pile settles (the controller is reset only afterwards)
         robot = self.agent.robot
-        robot.set_joint_drive_targets(torch.as_tensor(qpos, dtype=torch.float32)[None], joints=robot.get_active_joints())
+        robot.set_joint_drive_targets(torch.as_tensor(qpos, dtype=torch.float32)[None],
+                                      joints=robot.get_active_joints())
         self.sensor.reseed(int(self._episode_seed[0]))
         self._set_depenetration_velocity(self.MAX_DEPENETRATION_VELOCITY_MPS)
         self._settle_pile(np.random.default_rng([int(self._episode_seed[0]), 1]))
@@ -223,6 +223,19 @@ class ClutterBinEnv(PileSettling, BaseEnv):
         """Objects inside the drop bin: the simulation's scales."""
         return int(self._in_bin_mask(self.DROP_BIN_CENTER_XY, self.DROP_BIN_INNER_M).sum())
 
+    @property
+    def object_count(self) -> int:
+        """Objects in the pile, wherever they are."""
+        return len(self.objects)
+
+    def object_name(self, index: int) -> str:
+        """The name of object ``index`` of the pile (its kind and number)."""
+        return self.objects[index].name
+
+    def read_wrist_frame(self) -> WristFrame:
+        """The wrist camera's depth frame now (``tasks.wrist_camera.read_wrist_frame``)."""
+        return read_wrist_frame(self)
+
     def object_poses(self) -> np.ndarray:
         """(N, 7) poses [x, y, z, qw, qx, qy, qz] of the pile's objects."""
         return np.stack([a.pose.raw_pose[0].cpu().numpy() for a in self.objects]) if self.objects else np.zeros((0, 7))
@@ -236,17 +249,12 @@ class ClutterBinEnv(PileSettling, BaseEnv):
         flags = {"success": in_bin == 0, "fail": escaped > 0}
         out = {k: torch.full((self.num_envs,), v, dtype=torch.bool, device=self.device) for k, v in flags.items()}
         out.update({k: torch.full((self.num_envs,), v, dtype=torch.int32, device=self.device)
-                    for k, v in (("objects_in_bin", in_bin), ("objects_delivered", delivered), ("objects_escaped", escaped))})
+                    for k, v in (("objects_in_bin", in_bin), ("objects_delivered", delivered),
+                                 ("objects_escaped", escaped))})
         return out
 
     def _get_obs_extra(self, info: dict):
         return {}
-
-
-#: Arm joints with the wrist camera 0.5 m above the bin centre, looking straight down.
-#: Found once with the articulation's pinocchio IK (tests/sim/test_world.py checks it).
-#: The camera's x axis (image right) then points along world -y, its y axis (down) along -x.
-HOME_QPOS = np.array([-0.0623, -0.2754, 0.0178, -2.0998, 0.0050, 1.8245, 0.7390])
 
 
 def make_env(env_id: str = "ClutterBin-v1", object_set=None, sensor=None, **task_kwargs):

@@ -1,11 +1,11 @@
 """The Panda with a wrist-mounted RealSense, as in Morrison et al. 2019 (Fig. 1).
 
 ManiSkill's ``panda_v3`` model already carries a camera link on the hand. This agent loads
-a derived URDF that renders fast on a CPU rasteriser: the camera's visual, a 400k-triangle
-scan, becomes a box of its size, and the arm links, hand and fingers use their low-poly
-collision meshes as visuals (the wrist camera sees only the fingertips, at the bottom
-edge of the frame, outside the GG-CNN crop). Together the detailed meshes were most of
-the render time of a depth frame: 46 -> 19 ms at 640 x 480 on lavapipe.
+a derived URDF that renders fast on a CPU rasteriser (lavapipe), where the detailed meshes
+dominate the render time of a depth frame: the camera's visual, a 400k-triangle scan,
+becomes a box of its size, and the arm links, hand and fingers use their low-poly collision
+meshes as visuals (the wrist camera sees only the fingertips, at the bottom edge of the
+frame, outside the GG-CNN crop).
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ import os
 import re
 from pathlib import Path
 
+import numpy as np
 from mani_skill import PACKAGE_ASSET_DIR
 from mani_skill.agents.registration import register_agent
 from mani_skill.agents.robots.panda.panda import Panda
@@ -25,9 +26,11 @@ _SOURCE_URDF = Path(PACKAGE_ASSET_DIR) / "robots" / "panda" / "panda_v3.urdf"
 _ARM_VISUAL = re.compile(r'filename="franka_description/meshes/visual/(link\d|hand|finger)\.glb"')
 _RELATIVE = re.compile(r'filename="(?!/)([^"]+)"')
 # The camera's visual is a 21 MB scan of a D415 (~400k triangles): a box of its size stands in.
-_CAMERA_VISUAL = re.compile(r'<visual>\s*<origin[^>]*/>\s*<geometry>\s*<mesh filename="realsense2_description/meshes/d415.stl"/>'
+_CAMERA_VISUAL = re.compile(r'<visual>\s*<origin[^>]*/>\s*<geometry>\s*'
+                            r'<mesh filename="realsense2_description/meshes/d415.stl"/>'
                             r'\s*</geometry>')
-_CAMERA_BOX = '<visual><origin rpy="0 0 0" xyz="-0.0125 -0.02 0"/><geometry><box size="0.02005 0.099 0.023"/></geometry>'
+_CAMERA_BOX = ('<visual><origin rpy="0 0 0" xyz="-0.0125 -0.02 0"/>'
+               '<geometry><box size="0.02005 0.099 0.023"/></geometry>')
 
 
 def lite_panda_urdf(cache_dir: Path | None = None) -> Path:
@@ -39,13 +42,20 @@ def lite_panda_urdf(cache_dir: Path | None = None) -> Path:
     text = _ARM_VISUAL.sub(r'filename="franka_description/meshes/collision/\1.stl"', text)
     root = _SOURCE_URDF.parent
     text = _RELATIVE.sub(lambda m: f'filename="{root / m.group(1)}"', text)
-    path = Path(cache_dir or default_cache_dir()) / "robots" / f"panda_v3_lite_{hashlib.sha256(text.encode()).hexdigest()[:12]}.urdf"
+    digest = hashlib.sha256(text.encode()).hexdigest()[:12]
+    path = Path(cache_dir or default_cache_dir()) / "robots" / f"panda_v3_lite_{digest}.urdf"
     if not path.exists():
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(f".tmp{os.getpid()}")
         tmp.write_text(text)
         tmp.replace(path)
     return path
+
+
+#: The arm's home pose (7 joint angles, rad): the wrist camera 0.5 m above the bin centre, looking straight down.
+#: Found once with the articulation's pinocchio IK (tests/sim/test_world.py checks it).
+#: The camera's x axis (image right) then points along world -y, its y axis (down) along -x.
+HOME_QPOS = np.array([-0.0623, -0.2754, 0.0178, -2.0998, 0.0050, 1.8245, 0.7390])
 
 
 @register_agent()

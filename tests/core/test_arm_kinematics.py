@@ -16,7 +16,7 @@ from mvp_tasks.arm.kinematics import (
     rotation_log,
     rotation_z,
 )
-from mvp_tasks.arm.outcome import GRASP_REASONS, FollowResult, GraspOutcome
+from mvp_tasks.datatypes import GRASP_REASONS, FollowResult, GraspOutcome
 
 
 @pytest.mark.parametrize("angle", [0.0, 1e-9, 0.4, 2.0, np.pi - 1e-6, np.pi])

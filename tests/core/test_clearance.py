@@ -5,11 +5,12 @@ import pytest
 
 from mvp_tasks.arm.clearance import (
     HandShape,
-    HeightField,
     choose_executable,
     footprint_samples,
     lowest_tcp_height,
+    yaw_options,
 )
+from mvp_tasks.datatypes import GridSpec, HeightField
 from mvp_tasks.interfaces import Grasp
 
 WALL_TOP = 0.05
@@ -38,7 +39,7 @@ def _hand(opening=0.04, camera=False):
 
 
 def _field(heights=None):
-    return HeightField(BIN_HALF, WALL_TOP, MARGIN, (0.0, 0.0), heights, (-0.17, -0.17), 0.005)
+    return HeightField(BIN_HALF, WALL_TOP, MARGIN, (0.0, 0.0), heights, GridSpec(size_m=0.34, cell_size_m=0.005))
 
 
 def test_footprint_samples_cover_the_shape_with_its_lowest_point():
@@ -104,3 +105,19 @@ def test_choose_executable_takes_the_next_best_and_the_yaw_that_clears():
     deep = choose_executable([blocked], hand, field, 0.02, 0.015, 0.02, 0.08)
     assert deep.rank == 0 and not deep.executable and deep.raised_m == pytest.approx(0.10 - 0.058 - 0.01)
     assert choose_executable([], hand, field, 0.02, 0.005, 0.02, 0.08) is None
+
+
+def test_the_choice_carries_both_yaws_the_tcp_target_and_the_opening_it_was_checked_at():
+    """What the arm executes as it is: each yaw's raise at the chosen opening, computed once."""
+    hand = _hand(camera=True)
+    wall = Grasp(np.array([0.0, BIN_HALF - 0.03, 0.03]), 0.0, 0.02, quality=0.9)
+    choice = choose_executable([wall], hand, _field(), 0.02, 0.015, 0.02, 0.08)
+    np.testing.assert_array_equal(choice.tcp_xyz, wall.center_xyz - [0.0, 0.0, 0.02])
+    assert choice.opening_m == pytest.approx(0.04)
+    assert [o.yaw_rad for o in choice.yaws] == pytest.approx([0.0, np.pi])
+    expected = yaw_options(hand, _field(), wall.center_xyz, choice.tcp_xyz[2], 0.0, choice.opening_m)
+    assert choice.yaws == expected
+    assert choice.yaws[0].raised_m > choice.yaws[1].raised_m  # the camera over the wall at yaw 0
+    # with no field only the lowest TCP height counts
+    floor_only = yaw_options(hand, None, wall.center_xyz, 0.004, 0.0, 0.04, min_tcp_height_m=0.01)
+    assert [o.raised_m for o in floor_only] == pytest.approx([0.006, 0.006])
