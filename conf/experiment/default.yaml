@@ -1,5 +1,5 @@
 # One pile: `make run` (a short demo). Sweeps and presets override these.
-_target_: mvp_tasks.experiment.pick_loop.ExperimentSettings
+_target_: mvp_tasks.experiment.settings.ExperimentSettings
 piles: 1
 pile_start: 0                 # runs piles pile_start ... pile_start + piles - 1 (a shard; report.py merges shards)
 seed: 0                       # pile seeds derive from it: every configuration sees the same piles

@@ -64,14 +64,16 @@ def build(cfg: DictConfig, predictor=None):
     if "fov_rad" in cfg.controller and cfg.controller.fov_rad is None:
         extra["fov_rad"] = detector_fov_rad(sensor, cfg.perception)
     policy = _instantiate(cfg, "controller", **extra)
-    grid = _instantiate(cfg, "map")
+    grasp_map = _instantiate(cfg, "map")
     object_set = _instantiate(cfg, "objects")
     truth = SceneGroundTruth(None, seed=settings.seed)
     predictor = predictor or _instantiate(cfg, "perception", optional={"ground_truth": truth})
     env = _instantiate(cfg, "task", object_set=object_set, sensor=sensor)
     truth.attach(env)
     arm = _instantiate(cfg, "arm", env=env)
-    return PickWorld(env=env, arm=arm, predictor=predictor, grid=grid, policy=policy, ground_truth=truth), settings
+    world = PickWorld(env=env, bins=env.unwrapped, camera=env.unwrapped, arm=arm, predictor=predictor,
+                      grasp_map=grasp_map, policy=policy, ground_truth=truth)
+    return world, settings
 
 
 def run(cfg: DictConfig) -> dict:

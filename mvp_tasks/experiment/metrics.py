@@ -6,6 +6,9 @@ import math
 
 import numpy as np
 
+from mvp_tasks.datatypes import GRASP_REASONS, GraspReason
+from mvp_tasks.experiment.records import NO_GRASP
+
 
 def wilson_interval(successes: int, attempts: int, z: float = 1.959964) -> tuple[float, float]:
     """The Wilson score interval of a binomial proportion (95 % for the default z)."""
@@ -30,11 +33,11 @@ def mpph(mean_time_s: float, success_rate: float) -> float:
 def summarize(records: list[dict]) -> dict:
     """The paper's metrics over attempt records (each with success, sim_time_s, viewpoints, pile).
 
-    An attempt is an executed grasp: a "no_grasp" record (the map held nothing the hand could
-    execute, which ends the pile) is counted in ``no_grasp`` and ``reasons``, not in the attempts,
+    An attempt is an executed grasp: a ``NO_GRASP`` record (the map held nothing the hand could
+    execute, which ends the pile) is counted under that name and in ``reasons``, not in the attempts,
     the success rate, the times or the viewpoints.
     """
-    grasps = [r for r in records if r["reason"] != "no_grasp"]
+    grasps = [r for r in records if r["reason"] != NO_GRASP]
     n = len(grasps)
     k = sum(bool(r["success"]) for r in grasps)
     times = np.array([r["sim_time_s"] for r in grasps], dtype=float)
@@ -48,7 +51,7 @@ def summarize(records: list[dict]) -> dict:
     return {
         "attempts": n,
         "successes": k,
-        "no_grasp": len(records) - n,
+        NO_GRASP: len(records) - n,
         "success_rate": rate,
         "success_rate_ci95": [lo, hi],
         "mean_time_s": mean_time,
@@ -62,7 +65,7 @@ def summarize(records: list[dict]) -> dict:
 
 
 #: Every way an attempt (an executed grasp) ends: ``record["reason"]``, the arm's grasp outcomes.
-ATTEMPT_REASONS = ("success", "missed", "dropped", "collision", "unreachable", "timeout")
+ATTEMPT_REASONS = GRASP_REASONS
 #: Grasps whose centre lies closer than this to an inner wall count as "near a wall".
 NEAR_WALL_M = 0.05
 
@@ -83,7 +86,7 @@ def diagnose(records: list[dict]) -> dict:
     ``valid_but_failed``: of those valid ones, the share that failed (execution failures of grasps
     that were right); ``judged``: how many attempts were judged.
     """
-    records = [r for r in records if r["reason"] != "no_grasp"]
+    records = [r for r in records if r["reason"] != NO_GRASP]
     n = len(records)
     reasons = {reason: 0 for reason in ATTEMPT_REASONS}
     for r in records:
@@ -96,7 +99,7 @@ def diagnose(records: list[dict]) -> dict:
     valid = [r for r in judged if r["grasp_valid"]]
 
     def collisions(rs):
-        return sum(r["reason"] == "collision" for r in rs)
+        return sum(r["reason"] == GraspReason.COLLISION for r in rs)
 
     return {
         "reason_share": {reason: _rate(count, n) for reason, count in reasons.items()},

@@ -12,8 +12,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from mvp_tasks.interfaces import GraspMaps
-from mvp_tasks.perception.ggcnn import GraspPrediction, width_px_to_m
+from mvp_tasks.interfaces import CroppedGraspMaps, GraspMaps
+from mvp_tasks.perception.ggcnn import width_px_to_m
+from mvp_tasks.perception.preprocessing import wrap_angle_half_turn
 from mvp_tasks.sensors.camera import WristFrame
 
 
@@ -33,16 +34,7 @@ def finger_axis_world(angle_rad: np.ndarray, cam_to_world: np.ndarray) -> np.nda
     a = np.asarray(angle_rad, dtype=np.float32)
     c, s = np.cos(a), np.sin(a)
     R = cam_to_world[:3, :3].astype(np.float32)
-    return mod_half_turn(np.arctan2(R[1, 0] * c - R[1, 1] * s, R[0, 0] * c - R[0, 1] * s))
-
-
-def mod_half_turn(angle_rad: np.ndarray) -> np.ndarray:
-    """``np.mod(angle_rad, float32 pi)`` bit for bit for float32 angles in [-pi, pi] (what
-    ``arctan2`` returns), with arithmetic masks: ``np.mod`` takes ~1 ms for a 300 x 300 map.
-    Its twin ``perception.preprocessing.wrap_angle_half_turn`` differs where float32 rounding
-    lands on pi (it gives 0, ``np.mod`` pi): each keeps the numbers its caller always had."""
-    pi = np.float32(np.pi)
-    return angle_rad + pi * (angle_rad < 0) - pi * (angle_rad >= pi)
+    return wrap_angle_half_turn(np.arctan2(R[1, 0] * c - R[1, 1] * s, R[0, 0] * c - R[0, 1] * s))
 
 
 @lru_cache(maxsize=8)
@@ -60,12 +52,11 @@ def _rays(K_bytes: bytes, shape: tuple[int, int], crop) -> np.ndarray:
 def to_world(frame: WristFrame, maps: GraspMaps) -> WorldObservation:
     """World observations of every prediction pixel.
 
-    A ``GraspPrediction`` (GG-CNN's, the oracle's) lives on the network's crop grid and
-    carry the depth they saw; plain ``GraspMaps`` must be the size of the frame and use its
-    depth. Widths in image pixels convert with the pinhole model along the finger axis.
+    ``CroppedGraspMaps`` (GG-CNN's, the oracle's) live on the network's crop grid and carry the
+    depth they saw; plain ``GraspMaps`` must be the size of the frame and use its depth. Widths in image pixels convert with the pinhole model along the finger axis.
     """
     K = np.ascontiguousarray(frame.K, dtype=np.float64)
-    crop = maps.crop if isinstance(maps, GraspPrediction) else None
+    crop = maps.crop if isinstance(maps, CroppedGraspMaps) else None
     if crop is not None:
         depth = np.where(maps.valid, maps.depth_m, np.nan)
     else:
@@ -77,7 +68,7 @@ def to_world(frame: WristFrame, maps: GraspMaps) -> WorldObservation:
     rays = _rays(K.tobytes(), maps.quality.shape, crop)
     R = frame.cam_to_world[:3, :3].astype(np.float32)
     t = frame.cam_to_world[:3, 3].astype(np.float32)
-    # per component: numpy's BLAS path for (N, 3) @ (3, 3) is ~40x slower here
+    # per component: numpy's BLAS path for an (N, 3) @ (3, 3) product is the slow one here
     rx, ry = rays[:, 0], rays[:, 1]
     points = np.empty((len(depth), 3), np.float32)
     for i in range(3):

@@ -1,17 +1,18 @@
-"""The pick loop (Morrison et al. 2019, Sec. V): reach while observing, grasp, repeat until the bin is done.
+"""The pick loop (Morrison et al. 2019, Sec. V): reach while observing, choose, execute, repeat.
 
-Each attempt: reset the grid map (the failure map persists), move to the jittered start at
-z_max, then at 10 Hz read a wrist frame, predict, add it to the map, ask the policy, and
-follow its velocity at 0.1 m/s; when the policy stops, execute the best of the map's grasps that
-the hand can execute (``arm.clearance``: it clears the walls and the observed surface). A failed
-grasp goes into the failure map. A pile ends when the bin is empty, after ``max_attempts``
-attempts or ``max_consecutive_failures`` failures in a row, or when no grasp reaches
-``min_quality`` or none can be executed ("no_grasp").
+An attempt is three steps:
 
-Results are written as they happen (``results.jsonl``, one fsynced line per attempt). A run
-into a folder that already holds results resumes: finished piles are skipped and a pile cut
-short is replayed from its start, deterministically, without writing its recorded attempts
-again, so no attempt is duplicated or lost, even after a kill in the middle of one.
+1. **reach**: reset the grid map (the failure map persists), move to the jittered start at
+   z_max, then at 10 Hz read a wrist frame, predict, add it to the map, ask the policy, and
+   follow its velocity at 0.1 m/s until the policy stops;
+2. **choose**: of the map's ranked grasps, the first the hand can execute (``arm.clearance``:
+   it clears the walls and the observed surface), or why there is none;
+3. **execute**: the arm executes that choice as it is; a failed grasp goes into the failure map.
+
+A pile ends when the bin is empty, after ``max_attempts`` attempts or
+``max_consecutive_failures`` failures in a row, or when nothing is left to execute
+(``NO_GRASP``). Every attempt is written as it happens; a run into a folder that holds results
+resumes it (``results.ResumableRun``).
 """
 
 from __future__ import annotations
@@ -24,278 +25,219 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
+from mvp_tasks.datatypes import ExecutableChoice, GraspOutcome
 from mvp_tasks.experiment.judge import match_ground_truth, wall_margin_m
-from mvp_tasks.experiment.metrics import summarize
 from mvp_tasks.experiment.observation import to_world
-from mvp_tasks.experiment.results import ResultsFile, read_results, write_json_atomic
-from mvp_tasks.interfaces import GraspMap, GraspPredictor, PickingArm, ViewpointPolicy
-from mvp_tasks.tasks import read_wrist_frame
+from mvp_tasks.experiment.records import (
+    NO_GRASP,
+    AttemptKey,
+    AttemptRecord,
+    Execution,
+    Judgement,
+    NotExecuted,
+    PileEnd,
+    Reach,
+    ReachEnd,
+    grasp_json,
+)
+from mvp_tasks.experiment.results import ResumableRun
+from mvp_tasks.experiment.settings import ExperimentSettings
+from mvp_tasks.interfaces import (
+    GraspMap,
+    GraspPredictor,
+    PickBins,
+    PickingArm,
+    ViewpointPolicy,
+    WristCamera,
+)
 from mvp_tasks.tasks.ground_truth import SceneGroundTruth
-from mvp_tasks.validation import check_bool, check_in_range, check_int
+
+__all__ = ["ExperimentSettings", "PickWorld", "run_attempt", "run_experiment", "run_pile"]
 
 log = logging.getLogger(__name__)
-
-#: Attempt-record fields that must agree when a resumed run replays a recorded attempt.
-_REPLAY_FIELDS = ("success", "reason", "viewpoints")
-
-
-@dataclass
-class ExperimentSettings:
-    """The ``experiment`` config group. It runs piles ``pile_start`` ... ``pile_start + piles - 1``
-    (a shard of a longer run: pile seeds depend on ``seed`` and the pile's index only, so shards
-    of one row run anywhere and merge in ``scripts/report.py``). ``max_attempts`` None means
-    2 x the pile's objects;
-    ``grasp_depth_m``: the fingertip centre (TCP) goes this far below the surface the map
-    observed at the grasp (the arm still stops on contact and above the floor);
-    ``grasp_candidates``: how many of the map's best cells are checked, best first, for one the
-    hand can execute (its fingers and body clear the walls and the observed surface while the
-    fingertips still reach ``min_grip_depth_m`` below the grasp's surface, or as low as the floor
-    lets them); 1 executes the map's best grasp as it is. When none of them is executable the
-    pile ends ("no_grasp"), unless ``attempt_unexecutable``, which executes the best one all the
-    same. ``judge_grasps``: compare every executed grasp with the ground-truth grasps of the
-    settled pile (``grasp_valid`` in the record; about 1 s per attempt). ``align_wrist``: while
-    reaching, the camera turns about the vertical at 1 rad/s per radian of the fingers' yaw error
-    to the map's best grasp (the authors' code), so the hand arrives aligned with it.
-    """
-
-    piles: int = 1
-    pile_start: int = 0
-    seed: int = 0
-    max_attempts: int | None = None
-    max_consecutive_failures: int = 5
-    min_quality: float = 0.0
-    max_reach_steps: int = 200
-    grasp_depth_m: float = 0.01
-    grasp_candidates: int = 1000
-    min_grip_depth_m: float = 0.015
-    align_wrist: bool = True
-    attempt_unexecutable: bool = False
-    judge_grasps: bool = False
-    record_video: bool = False
-    torch_threads: int = 1
-
-    def __post_init__(self) -> None:
-        for name in ("piles", "pile_start", "seed", "max_consecutive_failures", "max_reach_steps",
-                     "grasp_candidates", "torch_threads"):
-            check_int(f"experiment.{name}", getattr(self, name), 0 if name in ("pile_start", "seed") else 1)
-        if self.max_attempts is not None and (isinstance(self.max_attempts, bool) or not isinstance(self.max_attempts, int)
-                                              or self.max_attempts < 1):
-            raise ValueError(f"experiment.max_attempts must be an integer >= 1 or null (2 x objects), "
-                             f"got {self.max_attempts!r}")
-        check_in_range("experiment.min_quality", self.min_quality, 0.0, 1.0)
-        check_in_range("experiment.grasp_depth_m", self.grasp_depth_m, 0.0, 0.1, "m")
-        check_in_range("experiment.min_grip_depth_m", self.min_grip_depth_m, 0.0, 0.1, "m")
-        for name in ("align_wrist", "attempt_unexecutable", "judge_grasps", "record_video"):
-            check_bool(f"experiment.{name}", getattr(self, name))
-
-    @property
-    def pile_indices(self) -> range:
-        """The indices of the piles this run covers."""
-        return range(self.pile_start, self.pile_start + self.piles)
-
-    def pile_seed(self, pile: int) -> int:
-        """The seed of pile ``pile``: every configuration of a sweep sees the same piles."""
-        return int(np.random.SeedSequence([self.seed, pile]).generate_state(1)[0] % (2**31))
 
 
 @dataclass
 class PickWorld:
-    """Everything one attempt touches: the env (``env.unwrapped`` is a ``PickBins``), the four
-    plugins and the simulator's ground truth (the object under each grasp, and the judge's
-    grasps)."""
+    """Everything one attempt touches: the env (reset per pile), what the loop asks of its bins and
+    its wrist camera (both ``env.unwrapped`` in simulation), the four plugins and the
+    simulator's ground truth (the object under each grasp, and the judge's grasps)."""
 
     env: gym.Env
+    bins: PickBins
+    camera: WristCamera
     arm: PickingArm
     predictor: GraspPredictor
-    grid: GraspMap
+    grasp_map: GraspMap
     policy: ViewpointPolicy
     ground_truth: SceneGroundTruth | None = None
 
 
-def run_attempt(world: PickWorld, settings: ExperimentSettings, video=None) -> dict:
-    """One reach and grasp. Returns the attempt's record (without pile bookkeeping)."""
-    arm, grid, policy = world.arm, world.grid, world.policy
-    wall_start = time.perf_counter()
-    grid.reset()
+def reach(world: PickWorld, settings: ExperimentSettings, video=None) -> Reach:
+    """Step 1: from the start, observe and follow the policy until it stops (or the arm cannot follow)."""
+    arm, grasp_map, policy = world.arm, world.grasp_map, world.policy
+    grasp_map.reset()
     arm.move_to_start()
     policy.reset(arm.camera_xyz)
-    trajectory, reach_reason = [], None
+    trajectory = []
     for _ in range(settings.max_reach_steps):
         camera_xyz = arm.camera_xyz
         trajectory.append(np.round(camera_xyz, 4))
         if policy.wants_observation(camera_xyz):
-            frame = read_wrist_frame(world.env)
-            obs = to_world(frame, world.predictor.predict(frame.depth_m, frame.K))
-            grid.add_observation(obs.points_xyz, obs.quality, obs.angle_rad, obs.width_m)
-            if video is not None:
-                video.add(world.env, frame)
-        velocity = policy.command(grid, camera_xyz)
+            observe(world, video)
+        velocity = policy.command(grasp_map, camera_xyz)
         if velocity is None:
-            break
-        best = grid.best_grasp() if settings.align_wrist else None
+            return Reach(int(policy.viewpoints), trajectory, ReachEnd.COMPLETE)
+        best = grasp_map.best_grasp() if settings.align_wrist else None
         yaw_rate = 0.0 if best is None else arm.yaw_rate_toward(best.angle_rad)
         followed = arm.follow(np.asarray(velocity) * arm.speed_mps, yaw_rate, arm.control_period_s)
-        if not followed:  # the arm cannot follow (IK, joint limits): grasp from where it stopped
-            reach_reason = f"reach_stopped:{followed.reason}"
+        if not followed:  # IK or joint limits: grasp from where it stopped
             log.info("reach stopped at %s: %s", np.round(arm.camera_xyz, 3), followed.reason)
-            break
+            return Reach(int(policy.viewpoints), trajectory, ReachEnd.stopped(followed.reason))
+    return Reach(int(policy.viewpoints), trajectory, ReachEnd.TIMEOUT)
+
+
+def observe(world: PickWorld, video=None) -> None:
+    """One view: read a wrist frame, predict grasps on it and add them to the grasp map."""
+    frame = world.camera.read_wrist_frame()
+    obs = to_world(frame, world.predictor.predict(frame.depth_m, frame.K))
+    world.grasp_map.add_observation(obs.points_xyz, obs.quality, obs.angle_rad, obs.width_m)
+    if video is not None:
+        video.add(world.env, frame)
+
+
+def choose(world: PickWorld, settings: ExperimentSettings) -> tuple[ExecutableChoice | None, NotExecuted | None]:
+    """Step 2: the choice to execute, or (the best choice or None, why nothing is executed)."""
+    grasp_map = world.grasp_map
+    field = world.arm.height_field(grasp_map.mean_height(), grasp_map.spec)
+    choice = world.arm.choose_grasp(grasp_map.grasp_candidates(settings.grasp_candidates), field,
+                                    settings.grasp_depth_m, settings.min_grip_depth_m)
+    if choice is None:
+        return None, NotExecuted.NO_CELL
+    if not choice.executable and not settings.attempt_unexecutable:
+        return choice, NotExecuted.NOT_EXECUTABLE
+    if choice.grasp.quality < settings.min_quality:
+        return choice, NotExecuted.BELOW_MIN_QUALITY
+    return choice, None
+
+
+def judge(world: PickWorld, settings: ExperimentSettings, choice: ExecutableChoice) -> Judgement | None:
+    """What the simulator knows of the chosen grasp before it is executed (None without ground truth)."""
+    truth = world.ground_truth
+    if truth is None:
+        return None
+    grasp = choice.grasp
+    target = _object_name(world, truth.object_under(grasp.center_xyz[:2]))
+    if not settings.judge_grasps:
+        return Judgement(target)
+    grasps = truth.grasps()
+    match = match_ground_truth(grasp.center_xyz, grasp.angle_rad, choice.opening_m, grasps)
+    return Judgement(target, match is not None, len(grasps), len(np.unique(grasps.object_index)))
+
+
+def execute(world: PickWorld, choice: ExecutableChoice) -> tuple[GraspOutcome, Execution]:
+    """Step 3: the arm executes the choice; a failure goes into the failure map."""
+    grasp, grasp_map = choice.grasp, world.grasp_map
+    outcome = world.arm.execute(choice)
+    if not outcome.success:
+        grasp_map.add_failure(grasp.center_xyz[:2])
+    cell = grasp_map.spec.cell_of(grasp.center_xyz)
+    observations = int(grasp_map.observation_count[tuple(cell)]) if grasp_map.spec.contains(cell) else 0
+    execution = Execution(
+        grasp_observations=observations, candidate_rank=choice.rank, executable=choice.executable,
+        opening_m=round(choice.opening_m, 4),
+        wall_margin_m=round(wall_margin_m(grasp.center_xyz, world.bins.BIN_INNER_M / 2), 4),
+        raised_m=round(float(outcome.depth_raised_m), 4), phase=outcome.phase,
+        struck_link=outcome.struck_link or None, struck_fixture=outcome.struck_fixture or None,
+        peak_fixture_force_n=round(float(outcome.peak_fixture_force_n), 1),
+        held_object=_object_name(world, outcome.object_index))
+    return outcome, execution
+
+
+def run_attempt(world: PickWorld, settings: ExperimentSettings, key: AttemptKey, video=None) -> AttemptRecord:
+    """One attempt: reach, choose, execute; its record."""
+    wall_start = time.perf_counter()
+    path = reach(world, settings, video)
+    choice, not_executed = choose(world, settings)
+    if not_executed is not None:
+        grasp = None if choice is None else choice.grasp
+        record = AttemptRecord(key, path, False, NO_GRASP, float(world.arm.sim_time_s), 0.0,
+                               None if grasp is None else grasp.quality, None if grasp is None else grasp.entropy,
+                               None, str(not_executed))
     else:
-        reach_reason = "reach_timeout"
-    record = {
-        "viewpoints": int(policy.viewpoints),
-        "trajectory": trajectory,
-        "reach": reach_reason or "complete",
-    }
-    surface = arm.walls(grid.mean_height(), grid.spec.origin_xy, grid.spec.cell_size_m)
-    choice = arm.choose_grasp(grid.grasp_candidates(settings.grasp_candidates), surface, settings.grasp_depth_m,
-                              settings.min_grip_depth_m)
-    unexecutable = choice is not None and not choice.executable and not settings.attempt_unexecutable
-    if choice is None or choice.grasp.quality < settings.min_quality or unexecutable:
-        record.update(success=False, reason="no_grasp", sim_time_s=float(arm.sim_time_s), transport_time_s=0.0,
-                      quality=None if choice is None else choice.grasp.quality,
-                      entropy=None if choice is None else choice.grasp.entropy, grasp=None,
-                      detail=("no cell the map may pick" if choice is None else
-                              "no grasp the hand can execute" if unexecutable else "no grasp of min_quality"))
-    else:
-        grasp = choice.grasp
-        record.update(_ground_truth_fields(world, settings, grasp, choice.opening_m))
-        # the arm opens to the target's width plus its margin: the opening the choice needs
-        target = replace(grasp, center_xyz=grasp.center_xyz - np.array([0.0, 0.0, settings.grasp_depth_m]),
-                         width_m=max(0.0, choice.opening_m - arm.grasp_width_margin_m))
-        outcome = arm.execute_grasp(target, surface)
-        if not outcome.success:
-            grid.add_failure(grasp.center_xyz[:2])
-        record.update(success=bool(outcome.success), reason=outcome.reason, sim_time_s=float(outcome.sim_time_s),
-                      transport_time_s=float(outcome.transport_time_s), quality=float(grasp.quality),
-                      entropy=float(grasp.entropy),
-                      grasp={"center_xyz": np.round(grasp.center_xyz, 4), "angle_rad": grasp.angle_rad,
-                             "width_m": grasp.width_m},
-                      grasp_observations=int(grid.observation_count[_cell_of(grid, grasp)]),
-                      candidate_rank=choice.rank, executable=choice.executable,
-                      opening_m=round(arm.opening_for(target), 4),
-                      wall_margin_m=round(wall_margin_m(grasp.center_xyz, world.env.unwrapped.BIN_INNER_M / 2), 4),
-                      raised_m=round(float(outcome.depth_raised_m), 4), phase=outcome.phase,
-                      struck_link=outcome.struck_link or None, struck_fixture=outcome.struck_fixture or None,
-                      peak_fixture_force_n=round(float(outcome.peak_fixture_force_n), 1), detail=outcome.detail,
-                      held_object=_object_name(world, outcome.object_index))
+        grasp, judgement = choice.grasp, judge(world, settings, choice)
+        outcome, execution = execute(world, choice)
+        record = AttemptRecord(key, path, bool(outcome.success), str(outcome.reason), float(outcome.sim_time_s),
+                               float(outcome.transport_time_s), float(grasp.quality), float(grasp.entropy),
+                               grasp_json(grasp.center_xyz, grasp.angle_rad, grasp.width_m), outcome.detail,
+                               judgement, execution)
     if video is not None:
         video.add(world.env, None)
-    record["wall_time_s"] = time.perf_counter() - wall_start
-    return record
-
-
-def _cell_of(grid, grasp) -> tuple[int, int]:
-    """The grid cell (ix, iy) of a grasp the grid map gave."""
-    x0, y0 = grid.spec.origin_xy
-    cell = grid.spec.cell_size_m
-    return (int((grasp.center_xyz[0] - x0) // cell), int((grasp.center_xyz[1] - y0) // cell))
+    return replace(record, wall_time_s=time.perf_counter() - wall_start)
 
 
 def _object_name(world: PickWorld, index: int | None) -> str | None:
-    return None if index is None else world.env.unwrapped.objects[index].name
+    return None if index is None else world.bins.object_name(index)
 
 
-def _ground_truth_fields(world: PickWorld, settings: ExperimentSettings, grasp, opening_m: float) -> dict:
-    """What the simulator knows about a grasp before it is executed: the object under its centre
-    and, with ``judge_grasps``, whether it matches a ground-truth grasp of the pile."""
-    truth = world.ground_truth
-    if truth is None:
-        return {}
-    fields = {"target_object": _object_name(world, truth.object_under(grasp.center_xyz[:2]))}
-    if settings.judge_grasps:
-        grasps = truth.grasps()
-        match = match_ground_truth(grasp.center_xyz, grasp.angle_rad, opening_m, grasps)
-        fields.update(grasp_valid=match is not None, ground_truth_grasps=len(grasps),
-                      ground_truth_objects=len(np.unique(grasps.object_index)))
-    return fields
-
-
-def run_pile(world: PickWorld, settings: ExperimentSettings, pile: int, results: ResultsFile,
-             recorded: list[dict], on_record=None, video_dir: Path | None = None) -> dict:
-    """Run pile ``pile`` to its end; attempts already ``recorded`` are replayed, not written again.
-
-    ``on_record(record, new)`` is called after every attempt (``new``: it was just written).
-    """
-    env = world.env.unwrapped
-    seed = settings.pile_seed(pile)
+def run_pile(world: PickWorld, settings: ExperimentSettings, pile: int, add_attempt, on_record=None,
+             video_dir: Path | None = None) -> dict:
+    """Run pile ``pile`` to its end. ``add_attempt(record_json)`` takes each attempt's record
+    (``ResumableRun.add_attempt``: it writes the new ones), then ``on_record(record_json, new)``
+    is called with what it returned. Returns the pile's summary."""
+    bins, seed = world.bins, settings.pile_seed(pile)
     world.env.reset(seed=seed)
     world.arm.reseed(seed)
-    world.grid.reset(keep_failures=False)
-    objects = env.count_objects_in_bin()
-    max_attempts = settings.max_attempts or 2 * max(len(env.objects), 1)
-    consecutive_failures, attempt, end_reason = 0, 0, "max_attempts"
-    video = None
-    if settings.record_video and video_dir is not None:
-        from mvp_tasks.experiment.video import PileVideo
-
-        video = PileVideo(Path(video_dir) / f"pile{pile:03d}.mp4")
+    world.grasp_map.reset(keep_failures=False)
+    objects = bins.count_objects_in_bin()
+    max_attempts = settings.max_attempts or 2 * max(bins.object_count, 1)
+    failures, attempt, end = 0, 0, PileEnd.MAX_ATTEMPTS
+    video = _pile_video(settings, video_dir, pile)
     try:
         while attempt < max_attempts:
-            in_bin = env.count_objects_in_bin()
-            if in_bin == 0:
-                end_reason = "bin_empty"
+            if (in_bin := bins.count_objects_in_bin()) == 0:
+                end = PileEnd.BIN_EMPTY
                 break
-            record = {"pile": pile, "pile_seed": seed, "attempt": attempt, "objects_in_bin": in_bin}
-            record.update(run_attempt(world, settings, video))
-            new = attempt >= len(recorded)
-            if new:
-                results.append(record)
-            else:
-                _check_replay(recorded[attempt], record)
+            record = run_attempt(world, settings, AttemptKey(pile, seed, attempt, in_bin), video).to_json()
+            new = add_attempt(record)
             if on_record is not None:
                 on_record(record, new)
             attempt += 1
-            if record["reason"] == "no_grasp":
-                end_reason = "no_grasp"
+            if record["reason"] == NO_GRASP:
+                end = PileEnd.NO_GRASP
                 break
-            consecutive_failures = 0 if record["success"] else consecutive_failures + 1
-            if consecutive_failures >= settings.max_consecutive_failures:
-                end_reason = "max_consecutive_failures"
+            failures = 0 if record["success"] else failures + 1
+            if failures >= settings.max_consecutive_failures:
+                end = PileEnd.CONSECUTIVE_FAILURES
                 break
     finally:
         if video is not None:
             video.close()
-    return {"pile": pile, "pile_seed": seed, "objects": objects, "attempts": attempt, "end": end_reason,
-            "objects_left": env.count_objects_in_bin(), "picked": env.count_objects_in_drop_bin()}
+    return {"pile": pile, "pile_seed": seed, "objects": objects, "attempts": attempt, "end": str(end),
+            "objects_left": bins.count_objects_in_bin(), "picked": bins.count_objects_in_drop_bin()}
 
 
-def _check_replay(recorded: dict, replayed: dict) -> None:
-    diff = {k: (recorded.get(k), replayed.get(k)) for k in _REPLAY_FIELDS if recorded.get(k) != replayed.get(k)}
-    if diff:
-        log.warning("pile %d attempt %d replayed differently from its record %s; the record stands",
-                    recorded["pile"], recorded["attempt"], diff)
+def _pile_video(settings: ExperimentSettings, video_dir: Path | None, pile: int):
+    if not settings.record_video or video_dir is None:
+        return None
+    from mvp_tasks.experiment.video import PileVideo
+
+    return PileVideo(Path(video_dir) / f"pile{pile:03d}.mp4")
 
 
 def run_experiment(world: PickWorld, settings: ExperimentSettings, output_dir: Path, config: dict | None = None,
                    progress=None) -> dict:
     """All piles of an experiment into ``output_dir``; resumes what a previous run left. Returns the summary."""
-    output_dir = Path(output_dir)
-    output_dir.mkdir(parents=True, exist_ok=True)
-    piles_path = output_dir / "piles.jsonl"
-    finished = {p["pile"]: p for p in read_results(piles_path)}
-    summary_path = output_dir / "summary.json"
-    with ResultsFile(output_dir / "results.jsonl") as results, ResultsFile(piles_path) as piles:
+    with ResumableRun(output_dir) as run:
+
+        def on_record(record: dict, new: bool) -> None:
+            if new:
+                run.write_summary(config)
+            if progress is not None:
+                progress(record)
+
         for pile in settings.pile_indices:
-            if pile in finished:
-                continue
-            recorded = [r for r in results.records if r["pile"] == pile]
-
-            def on_record(record: dict, new: bool) -> None:
-                if new:
-                    _write_summary(summary_path, results.records, piles.records, config)
-                if progress is not None:
-                    progress(record)
-
-            pile_summary = run_pile(world, settings, pile, results, recorded, on_record, output_dir / "videos")
-            piles.append(pile_summary)
-            _write_summary(summary_path, results.records, piles.records, config)
-        return _write_summary(summary_path, results.records, piles.records, config)
-
-
-def _write_summary(path: Path, records: list[dict], piles: list[dict], config: dict | None) -> dict:
-    summary = summarize(records) if records else {"attempts": 0}
-    summary["piles_finished"] = len(piles)
-    summary["objects_picked"] = int(sum(p["picked"] for p in piles))
-    summary["config"] = config or {}
-    write_json_atomic(path, summary)
-    return summary
+            if not run.is_finished(pile):
+                run.finish_pile(run_pile(world, settings, pile, run.add_attempt, on_record, run.output_dir / "videos"))
+                run.write_summary(config)
+        return run.write_summary(config)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from mvp_tasks.experiment.archive import RunFiles, load_runs
 from mvp_tasks.experiment.metrics import ATTEMPT_REASONS, NEAR_WALL_M, diagnose, summarize
+from mvp_tasks.experiment.records import NO_GRASP
 from mvp_tasks.experiment.rows import RowKey
 from mvp_tasks.experiment.statistics import (
     cleared_counts,
@@ -107,7 +108,7 @@ def rows_of(files: list[RunFiles]) -> list[Run]:
 
 
 COLUMNS = ("configuration", "success_rate_pct", "pile_ci95_pct", "success_ci95_pct", "mean_time_s", "mpph",
-           "mpph_ci95", "mean_viewpoints", "attempts", "piles", "objects_cleared_pct", "no_grasp")
+           "mpph_ci95", "mean_viewpoints", "attempts", "piles", "objects_cleared_pct", NO_GRASP)
 DIAGNOSTIC_COLUMNS = (*(f"{reason}_pct" for reason in ATTEMPT_REASONS), "collision_near_wall_pct",
                       "collision_far_from_wall_pct", "near_wall_pct", "aimed_at_floor_pct", "judged",
                       "grasp_valid_pct", "valid_but_failed_pct")
@@ -165,7 +166,7 @@ def table_rows(runs: list[Run]) -> list[dict]:
             "attempts": s["attempts"],
             "piles": s["piles"],
             "objects_cleared_pct": objects_cleared_pct(run),
-            "no_grasp": s["no_grasp"],
+            NO_GRASP: s[NO_GRASP],
         })
     return rows
 
@@ -186,7 +187,7 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
         lines.append(f"| {r['configuration']} | {r['success_rate_pct']:.1f} | {r['pile_ci95_pct']} | "
                      f"{r['success_ci95_pct']} | {r['mean_time_s']:.2f} | {r['mpph']:.0f} | {r['mpph_ci95']} | "
                      f"{r['mean_viewpoints']:.1f} | {r['attempts']} | {r['piles']} | "
-                     f"{_fmt(r['objects_cleared_pct'])} | {r['no_grasp']} |")
+                     f"{_fmt(r['objects_cleared_pct'])} | {r[NO_GRASP]} |")
     lines.append("")
     lines.append("Success-rate intervals: a bootstrap over piles (10,000 resamples, seeded; attempts on one pile "
                  "are not independent) and the Wilson interval over attempts (too narrow for that reason); the "

@@ -114,8 +114,8 @@ def run_stress(world: dict, piles: int, seed: int, workers: int, out: Path) -> d
     groups' configs) over ``workers`` processes into ``out``
     (``piles.jsonl``, a line per pile as it comes, and ``summary.json``); a run into the same
     folder skips the piles already there. Returns the summary."""
-    from mvp_tasks.experiment.pick_loop import ExperimentSettings
     from mvp_tasks.experiment.results import ResultsFile, write_json_atomic
+    from mvp_tasks.experiment.settings import ExperimentSettings
 
     settings = ExperimentSettings(seed=seed, piles=piles)
     start = time.perf_counter()

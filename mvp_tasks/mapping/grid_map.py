@@ -213,12 +213,10 @@ class GridMap(GraspSelection):
         p = np.asarray(xy, dtype=np.float64).reshape(-1)
         if p.shape not in ((2,), (3,)) or not np.all(np.isfinite(p)):
             raise ValueError(f"add_failure: xy must be 2 (or 3) finite numbers, got {xy!r}")
-        cell = self.spec.cell_size_m
-        sigma = self.failure_sigma_m / cell
+        sigma = self.failure_sigma_m / self.spec.cell_size_m
         radius = int(3.0 * sigma + 0.5)  # scipy.ndimage's truncate=3 kernel radius
-        x0, y0 = self.spec.origin_xy
         n = self.spec.cells
-        ij = np.clip(np.floor((p[:2] - (x0, y0)) / cell), 0, n - 1).astype(int)
+        ij = np.clip(self.spec.cell_of(p), 0, n - 1)
         d = np.arange(n)
         gx, gy = (np.where(np.abs(d - c) <= radius, np.exp(-0.5 * ((d - c) / sigma) ** 2), 0.0) for c in ij)
         self._failure *= self.failure_decay

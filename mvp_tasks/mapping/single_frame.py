@@ -47,9 +47,9 @@ class SingleFrameGrasps:
         q = np.asarray(quality, dtype=np.float64).reshape(-1)
         a = np.asarray(angle_rad, dtype=np.float64).reshape(-1)
         w = np.asarray(width_m, dtype=np.float64).reshape(-1)
-        n, cell, e = self.spec.cells, self.spec.cell_size_m, self.edge_cells
-        ij = np.floor((p[:, :2] - np.asarray(self.spec.origin_xy)) / cell)
+        n, e = self.spec.cells, self.edge_cells
         inside = np.all(np.isfinite(p), axis=1) & np.isfinite(q) & np.isfinite(a) & np.isfinite(w)
+        ij = self.spec.cell_of(np.where(inside[:, None], p[:, :2], self.spec.center_xy))
         inside &= np.all((ij >= e) & (ij < n - e), axis=1)
         self._frame = (p[inside], q[inside], a[inside], w[inside])
         return ignored

@@ -25,7 +25,6 @@ from mvp_tasks.experiment.pick_loop import run_pile
 from mvp_tasks.perception.ggcnn import GGCNNPredictor
 from mvp_tasks.perception.networks import NETWORKS
 from mvp_tasks.perception.weights import DEFAULT_NETWORK, default_weights_path
-from mvp_tasks.tasks import read_wrist_frame
 
 from .timing import CONF_DIR
 
@@ -43,14 +42,14 @@ def _world(num_objects: int):
 
 def _timed_reach(world, stages: dict) -> tuple[float, float]:
     """One MVP reach with each stage timed; returns (wall s, simulated s)."""
-    arm, grid, policy = world.arm, world.grid, world.policy
+    arm, grid, policy = world.arm, world.grasp_map, world.policy
     grid.reset()
     arm.move_to_start()
     policy.reset(arm.camera_xyz)
     start_wall, start_sim = time.perf_counter(), arm.sim_time_s
     while True:
         t0 = time.perf_counter()
-        frame = read_wrist_frame(world.env)
+        frame = world.camera.read_wrist_frame()
         t1 = time.perf_counter()
         maps = world.predictor.predict(frame.depth_m, frame.K)
         t2 = time.perf_counter()
@@ -83,11 +82,11 @@ def run(repeats: int) -> dict:
     start = time.perf_counter()
     records = []
 
-    class _Sink:
-        def append(self, record):
-            records.append(record)
+    def add_attempt(record: dict) -> bool:
+        records.append(record)
+        return True
 
-    pile = run_pile(world, settings, 0, _Sink(), [])
+    pile = run_pile(world, settings, 0, add_attempt)
     figures["pile_20_objects_wall_s"] = time.perf_counter() - start
     figures["pile_20_objects_attempts"] = pile["attempts"]
     figures["pile_20_objects_picked"] = pile["picked"]

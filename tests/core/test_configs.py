@@ -95,7 +95,7 @@ def test_ray_cluster_launcher_config():
 
 
 def test_experiment_defaults_follow_the_authors_code_and_bad_values_are_named():
-    from mvp_tasks.experiment.pick_loop import ExperimentSettings
+    from mvp_tasks.experiment.settings import ExperimentSettings
 
     cfg = _compose()
     assert (cfg.experiment.grasp_depth_m, cfg.experiment.min_quality, cfg.experiment.align_wrist) == (0.01, 0.0, True)
@@ -111,7 +111,7 @@ def test_experiment_defaults_follow_the_authors_code_and_bad_values_are_named():
 @pytest.mark.parametrize("override, message", [
     ("task.num_objects=0", r"task.num_objects must be an integer >= 1 for an experiment .*got 0"),
     ("experiment.piles=abc", r"experiment: experiment.piles must be an integer >= 1, got 'abc'"),
-    ("experiment.max_attempts=x", r"experiment.max_attempts must be an integer >= 1 or null .*got 'x'"),
+    ("experiment.max_attempts=x", r"experiment.max_attempts must be an integer >= 1 or null, got 'x'"),
     ("objects.library_size=0", r"objects: objects.library_size must be an integer >= 1, got 0"),
     ("objects.library_seed=abc", r"objects: objects.library_seed must be an integer >= 0, got 'abc'"),
 ])

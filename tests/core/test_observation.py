@@ -2,10 +2,13 @@
 
 import numpy as np
 
-from mvp_tasks.experiment.observation import finger_axis_world, mod_half_turn
+from mvp_tasks.experiment.observation import finger_axis_world
+from mvp_tasks.perception.preprocessing import wrap_angle_half_turn
 
 
-def test_mod_half_turn_is_np_mod_bit_for_bit_over_arctan2s_range():
+def test_the_one_angle_wrapper_is_np_mod_in_0_pi_over_arctan2s_range():
+    """``wrap_angle_half_turn`` equals ``np.mod(a, pi)`` bit for bit, except where float32
+    rounding lands ``np.mod`` on pi itself: there it gives 0, the same axis, inside [0, pi)."""
     pi = np.float32(np.pi)
     rng = np.random.default_rng(0)
     edges = [0.0, -0.0, pi, -pi, np.nextafter(pi, 0), np.nextafter(-pi, 0), -1e-8, -1e-30, 1e-30,
@@ -13,11 +16,15 @@ def test_mod_half_turn_is_np_mod_bit_for_bit_over_arctan2s_range():
     y, x = rng.standard_normal((2, 200_000)).astype(np.float32)
     angles = np.concatenate([np.array(edges, np.float32), np.arctan2(y, x),
                              rng.uniform(-pi, pi, 100_000).astype(np.float32)])
-    got, expected = mod_half_turn(angles), np.mod(angles, pi)
+    got, expected = wrap_angle_half_turn(angles), np.mod(angles, pi)
     assert got.dtype == np.float32
-    np.testing.assert_array_equal(got.view(np.uint32)[~np.isnan(angles)],
-                                  expected.view(np.uint32)[~np.isnan(angles)])
-    assert np.isnan(got[np.isnan(angles)]).all()
+    valid = ~np.isnan(angles)
+    assert np.all((got[valid] >= 0) & (got[valid] < pi))
+    on_pi = expected == pi
+    assert on_pi[:len(edges)].sum() == 2  # -1e-8 and -1e-30 round onto pi
+    np.testing.assert_array_equal(got[on_pi], 0.0)
+    np.testing.assert_array_equal(got.view(np.uint32)[valid & ~on_pi], expected.view(np.uint32)[valid & ~on_pi])
+    assert np.isnan(got[~valid]).all()
 
 
 def test_finger_axis_world_measures_the_axis_about_world_z():

@@ -1,0 +1,65 @@
+"""The ``experiment`` config group: which piles, when a pile ends, and how grasps are chosen."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mvp_tasks.validation import check_bool, check_in_range, check_int, check_optional_int
+
+
+@dataclass
+class ExperimentSettings:
+    """The ``experiment`` config group. It runs piles ``pile_start`` ... ``pile_start + piles - 1``
+    (a shard of a longer run: pile seeds depend on ``seed`` and the pile's index only, so shards
+    of one row run anywhere and merge in ``scripts/report.py``). ``max_attempts`` None means
+    2 x the pile's objects;
+    ``grasp_depth_m``: the fingertip centre (TCP) goes this far below the surface the map
+    observed at the grasp (the arm still stops on contact and above the floor);
+    ``grasp_candidates``: how many of the map's best cells are checked, best first, for one the
+    hand can execute (its fingers and body clear the walls and the observed surface while the
+    fingertips still reach ``min_grip_depth_m`` below the grasp's surface, or as low as the floor
+    lets them); 1 executes the map's best grasp as it is. When none of them is executable the
+    pile ends ("no_grasp"), unless ``attempt_unexecutable``, which executes the best one all the
+    same. ``judge_grasps``: compare every executed grasp with the ground-truth grasps of the
+    settled pile (``grasp_valid`` in the record; about 1 s per attempt). ``align_wrist``: while
+    reaching, the camera turns about the vertical at 1 rad/s per radian of the fingers' yaw error
+    to the map's best grasp (the authors' code), so the hand arrives aligned with it.
+    """
+
+    piles: int = 1
+    pile_start: int = 0
+    seed: int = 0
+    max_attempts: int | None = None
+    max_consecutive_failures: int = 5
+    min_quality: float = 0.0
+    max_reach_steps: int = 200
+    grasp_depth_m: float = 0.01
+    grasp_candidates: int = 1000
+    min_grip_depth_m: float = 0.015
+    align_wrist: bool = True
+    attempt_unexecutable: bool = False
+    judge_grasps: bool = False
+    record_video: bool = False
+    torch_threads: int = 1
+
+    def __post_init__(self) -> None:
+        for name in ("piles", "pile_start", "seed", "max_consecutive_failures", "max_reach_steps",
+                     "grasp_candidates", "torch_threads"):
+            check_int(f"experiment.{name}", getattr(self, name), 0 if name in ("pile_start", "seed") else 1)
+        check_optional_int("experiment.max_attempts", self.max_attempts, 1)
+        check_in_range("experiment.min_quality", self.min_quality, 0.0, 1.0)
+        check_in_range("experiment.grasp_depth_m", self.grasp_depth_m, 0.0, 0.1, "m")
+        check_in_range("experiment.min_grip_depth_m", self.min_grip_depth_m, 0.0, 0.1, "m")
+        for name in ("align_wrist", "attempt_unexecutable", "judge_grasps", "record_video"):
+            check_bool(f"experiment.{name}", getattr(self, name))
+
+    @property
+    def pile_indices(self) -> range:
+        """The indices of the piles this run covers."""
+        return range(self.pile_start, self.pile_start + self.piles)
+
+    def pile_seed(self, pile: int) -> int:
+        """The seed of pile ``pile``: every configuration of a sweep sees the same piles."""
+        return int(np.random.SeedSequence([self.seed, pile]).generate_state(1)[0] % (2**31))
