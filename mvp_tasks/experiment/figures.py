@@ -101,7 +101,8 @@ def plot_success_rates(runs, out_path: Path) -> Path:
     counts = [(run.summary["successes"], run.summary["attempts"]) for run in runs]
     for i, (k, n) in enumerate(counts):
         lo, hi = wilson_interval(k, n)
-        ax.errorbar(100 * k / n, i, xerr=[[100 * (k / n - lo)], [100 * (hi - k / n)]], fmt="o", capsize=3)
+        below, above = max(0.0, k / n - lo), max(0.0, hi - k / n)  # rounding: Wilson's bound of 5 of 5 < 1
+        ax.errorbar(100 * k / n, i, xerr=[[100 * below], [100 * above]], fmt="o", capsize=3)
     ax.set_yticks(range(len(runs)), [f"{r.label} (n={n})" for r, (_, n) in zip(runs, counts)], fontsize=8)
     ax.set_xlabel("success rate (%) with Wilson 95 % interval")
     ax.set_xlim(0, 100)
