@@ -8,12 +8,14 @@ are merged into one row. Writes table2.md, table2.csv, comparisons.md / .csv (MV
 baselines, paired over piles), time_vs_objects.csv, per_pile.csv, fig5_camera_paths.png,
 fig6_time_vs_objects.png and success_rates.png into the folder (or ``out``); ``archive=true``
 also writes records.jsonl.gz, every run's config, piles and attempts in one file
-(mvp_tasks/experiment/archive.py).
+(mvp_tasks/experiment/archive.py); ``reference=ARCHIVE`` also writes agreement.md, each row
+against the same row's pile intervals in that table (mvp_tasks/experiment/agreement.py).
 """
 
 from pathlib import Path
 
 from mvp_tasks.cli import ToolError, run_tool
+from mvp_tasks.experiment.agreement import write_agreement
 from mvp_tasks.experiment.archive import ARCHIVE_NAME, load_runs, write_archive
 from mvp_tasks.experiment.figures import (
     plot_paths_comparison,
@@ -43,6 +45,12 @@ def report(cfg) -> int:
                plot_success_rates(runs, out / "success_rates.png")]
     print(md.read_text())
     print(comparisons.read_text())
+    if cfg.reference:
+        reference = Path(cfg.reference)
+        if not reference.exists():
+            raise ToolError(f"reference={str(reference)!r} does not exist")
+        agreement = write_agreement(runs, rows_of(load_runs(reference)), str(reference), out)
+        print(agreement.read_text())
     archive = [write_archive(source, out / ARCHIVE_NAME, lambda c: RowKey.of(c).label, files)] if cfg.archive else []
     for path in (csv_path, *figures, *archive):
         print(f"wrote {path}")

@@ -61,7 +61,13 @@ def _interval(values: np.ndarray, level: float) -> tuple[float, float]:
 def success_rate(records: list[dict], samples: int = BOOTSTRAP_SAMPLES, seed: int = BOOTSTRAP_SEED,
                  level: float = 0.95) -> Estimate:
     """The pooled success rate (successes / attempts) with a bootstrap interval over piles."""
-    counts = pile_counts(records)
+    return pooled_ratio(pile_counts(records), samples, seed, level)
+
+
+def pooled_ratio(counts: dict[int, tuple[int, int]], samples: int = BOOTSTRAP_SAMPLES, seed: int = BOOTSTRAP_SEED,
+                 level: float = 0.95) -> Estimate:
+    """sum k / sum n over piles ((k, n) per pile: successes and attempts, or objects delivered and
+    objects) with a bootstrap interval over the piles."""
     if not counts:
         return Estimate(float("nan"), float("nan"), float("nan"), 0, level)
     k, n = np.array(list(counts.values()), dtype=float).T

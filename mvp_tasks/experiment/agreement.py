@@ -1,0 +1,75 @@
+"""Does a rerun agree with a reference table? Each row of the rerun, matched to the reference's
+row by its config (``RowKey``), with its success per grasp and objects cleared beside the
+reference row's pile-bootstrap 95 % intervals: over all the reference's piles, and over the
+piles the rerun ran. A rerun on another kind of CPU, or at another precision, runs other piles
+in effect (a pile diverges at the first grasp any rounding moves), so agreement means falling
+inside those intervals, not equality.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from mvp_tasks.experiment.report import Run
+from mvp_tasks.experiment.statistics import Estimate, cleared_counts, pile_counts, pooled_ratio
+
+
+def _on_piles(counts: dict[int, tuple[int, int]], piles: set[int]) -> dict[int, tuple[int, int]]:
+    return {p: c for p, c in counts.items() if p in piles}
+
+
+def _pct(estimate: Estimate) -> str:
+    return "-" if estimate.piles == 0 else f"{100 * estimate.low:.0f}-{100 * estimate.high:.0f}"
+
+
+def _inside(value: float, estimate: Estimate) -> bool:
+    return estimate.piles > 0 and estimate.low <= value <= estimate.high
+
+
+def agreement_rows(runs: list[Run], reference: list[Run]) -> list[dict]:
+    """One row per run that the reference also has: its figures and the reference's intervals."""
+    by_key = {run.key: run for run in reference}
+    rows = []
+    for run in runs:
+        ref = by_key.get(run.key)
+        if ref is None:
+            continue
+        piles = {int(p["pile"]) for p in run.piles}
+        row = {"configuration": run.label, "piles": len(piles)}
+        for name, counts, ref_counts in (
+                ("success", pile_counts(run.records), pile_counts(ref.records)),
+                ("cleared", cleared_counts(run.records, run.piles), cleared_counts(ref.records, ref.piles))):
+            value = pooled_ratio(_on_piles(counts, piles)).value
+            everywhere, same = pooled_ratio(ref_counts), pooled_ratio(_on_piles(ref_counts, piles))
+            row.update({f"{name}_pct": 100 * value, f"{name}_reference_pct": 100 * everywhere.value,
+                        f"{name}_reference_ci95": _pct(everywhere),
+                        f"{name}_reference_same_piles_pct": 100 * same.value,
+                        f"{name}_reference_same_piles_ci95": _pct(same),
+                        f"{name}_inside": _inside(value, everywhere) and _inside(value, same)})
+        rows.append(row)
+    return rows
+
+
+def write_agreement(runs: list[Run], reference: list[Run], reference_name: str, out_dir: Path) -> Path:
+    """``agreement.md`` in ``out_dir``; raises ValueError when no row is in both."""
+    rows = agreement_rows(runs, reference)
+    if not rows:
+        raise ValueError(f"reference={reference_name!r} has none of the source's rows")
+    lines = [f"# Against {reference_name}", "",
+             "Success per grasp and objects cleared (%) of each row, beside the reference row's value and "
+             "pile-bootstrap 95 % interval, over all its piles and over the piles run here; inside: within both.",
+             "",
+             "| Configuration | Piles | Success | Reference (all piles) | Reference (same piles) | Inside | "
+             "Cleared | Reference (all piles) | Reference (same piles) | Inside |",
+             "|---|---:|---:|---:|---:|---|---:|---:|---:|---|"]
+    for r in rows:
+        cells = [r["configuration"], str(r["piles"])]
+        for name in ("success", "cleared"):
+            cells += [f"{r[f'{name}_pct']:.1f}",
+                      f"{r[f'{name}_reference_pct']:.1f} ({r[f'{name}_reference_ci95']})",
+                      f"{r[f'{name}_reference_same_piles_pct']:.1f} ({r[f'{name}_reference_same_piles_ci95']})",
+                      "yes" if r[f"{name}_inside"] else "**no**"]
+        lines.append("| " + " | ".join(cells) + " |")
+    path = Path(out_dir) / "agreement.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path

@@ -1,0 +1,41 @@
+"""A rerun against a reference table: rows matched by config, values against pile intervals."""
+
+from pathlib import Path
+
+import pytest
+
+from mvp_tasks.experiment.agreement import agreement_rows, write_agreement
+from mvp_tasks.experiment.report import Run
+from mvp_tasks.experiment.rows import RowKey
+
+
+def _run(key, outcomes_per_pile, label=""):
+    """A run whose pile p had the attempts ``outcomes_per_pile[p]`` (True: delivered), of 4 objects."""
+    records = [{"pile": p, "attempt": a, "success": ok, "sim_time_s": 5.0, "viewpoints": 1, "objects_in_bin": 4,
+                "reason": "success" if ok else "missed"}
+               for p, outcomes in enumerate(outcomes_per_pile) for a, ok in enumerate(outcomes)]
+    piles = [{"pile": p, "objects": 4, "picked": sum(o)} for p, o in enumerate(outcomes_per_pile)]
+    return Run(Path("/r"), key, {}, records, piles, label)
+
+
+def test_a_row_is_checked_against_the_same_rows_intervals():
+    mixed = [[True, True, False, True], [True, False, False, True]] * 3
+    reference = [_run(RowKey.mvp(0.2), mixed), _run(RowKey.single_view(), [[True] * 4] * 6)]
+    rerun = [_run(RowKey.mvp(0.2), mixed[:3], label="renamed"), _run(RowKey.single_view(), [[False] * 4] * 3),
+             _run(RowKey.mvp(0.7), mixed)]
+    rows = {r["configuration"]: r for r in agreement_rows(rerun, reference)}
+    assert set(rows) == {"renamed", "Single viewpoint"}  # MVP 0.7 is not in the reference
+    mvp = rows["renamed"]
+    assert mvp["piles"] == 3 and mvp["success_pct"] == pytest.approx(100 * 8 / 12)
+    assert mvp["success_reference_pct"] == pytest.approx(62.5)
+    assert mvp["success_reference_same_piles_pct"] == pytest.approx(100 * 8 / 12)
+    assert mvp["success_inside"] and mvp["cleared_inside"]
+    single = rows["Single viewpoint"]
+    assert single["success_pct"] == 0.0 and not single["success_inside"] and not single["cleared_inside"]
+
+
+def test_no_common_row_is_an_error(tmp_path):
+    with pytest.raises(ValueError, match="has none of the source's rows"):
+        write_agreement([_run(RowKey.mvp(0.7), [[True]])], [_run(RowKey.mvp(0.2), [[True]])], "ref", tmp_path)
+    path = write_agreement([_run(RowKey.mvp(0.2), [[True]])], [_run(RowKey.mvp(0.2), [[True]])], "ref", tmp_path)
+    assert "| MVP, gamma = 0.2 | 1 | 100.0 |" in path.read_text()
