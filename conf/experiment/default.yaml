@@ -14,4 +14,4 @@ align_wrist: true             # while reaching, turn the wrist toward the best g
 attempt_unexecutable: false   # none executable ends the pile (no_grasp); true: execute the best one anyway
 judge_grasps: false           # true: grasp_valid against the pile's ground-truth grasps (~1 s per attempt)
 record_video: false           # true: videos/pileNNN.mp4 (overview + wrist depth)
-torch_threads: 1              # torch CPU threads: 1 for one job per core (sweeps); the outputs are the same with 2
+torch_threads: 1              # torch CPU threads: 1 for one job per core (sweeps); 2 is faster alone, but float32 outputs may differ in the last bits (AVX2 kernels), so a pile may diverge

@@ -12,5 +12,5 @@ sigma_quality: 2.0            # post-processing Gaussian filters, output pixels
 sigma_angle: 1.0
 sigma_width: 1.0
 precision: auto               # auto: bf16 where the CPU has AMX or AVX512-BF16, else fp32 | fp32 | bf16 (the forward pass in bfloat16 autocast)
-retain_heap: true             # keep freed memory in the heap (process-wide): ~2x faster frames
-trace: true                   # run the network traced (TorchScript): the same outputs as eager, ~1 ms a frame faster
+retain_heap: true             # keep freed memory in the heap (process-wide): frames do not page-fault their large buffers again
+trace: true                   # run the network traced (TorchScript): the same outputs as eager, without Python's call of each module

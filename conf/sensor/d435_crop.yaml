@@ -1,7 +1,6 @@
 # The D435 model rendering only the centre 300 x 300 of its 640 x 480 image: the same focal
-# length (433 px), so exactly the pixels GG-CNN's default crop sees, at a third of the render
-# cost. With task.wrist_shader=depth an MVP reach runs at 0.37 wall s per simulated s here
-# (scripts/bench.py pick, 1 torch thread; render 7.6 ms a step).
+# length (433 px), so exactly the pixels GG-CNN's default crop sees, for a fraction of the render
+# cost (scripts/bench.py measures it).
 # python scripts/run.py sensor=d435_crop
 defaults:
   - d435

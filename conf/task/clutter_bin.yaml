@@ -5,4 +5,4 @@ num_objects: 20
 num_adversarial: null      # null: half of num_objects
 wave_size: 4               # objects dropped together while the pile is built
 max_respawns: 5            # drops again of an object that left the bin before it is removed
-wrist_shader: depth        # the wrist camera renders position only (same depth as SAPIEN's minimal pack, less than half the time) | minimal
+wrist_shader: depth        # the wrist camera renders position only (same depth as SAPIEN's minimal pack, without its lighting pass) | minimal

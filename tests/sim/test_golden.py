@@ -1,10 +1,17 @@
 """The same seed gives the same attempts: one 3-object pile per controller, record for record
-(wall times aside), against the records committed in ``tests/golden/``.
+(wall times aside), against the records committed in ``tests/golden/<set>/``.
 
-A change that moves a number on purpose rewrites them, and says so in its commit:
-``MVP_WRITE_GOLDEN=1 python -m pytest tests/sim/test_golden.py``. The network's arithmetic
-depends on the CPU (bfloat16 where it has AMX or AVX512-BF16) and on torch: on another kind of
-machine the test is skipped, not failed.
+Exact equality holds only for the same arithmetic: the same torch, the same precision and, in
+float32, the same kernels (ATen's CPU capability). So each set names the machine it holds for,
+and the test compares against the set that matches this one: ``bf16`` (CPUs with AMX or
+AVX512-BF16, where ``perception.precision=auto`` runs bfloat16) and ``fp32-avx2`` (float32 on
+the AVX2 kernels: AMD EPYC, or an AVX-512 machine with ``ATEN_CPU_CAPABILITY=avx2
+ONEDNN_MAX_CPU_ISA=AVX2``: the machine key names both). On a machine no set matches, the test is
+skipped, not failed.
+
+A change that moves a number on purpose rewrites the matching set, and says so in its commit:
+``MVP_WRITE_GOLDEN=1 python -m pytest tests/sim/test_golden.py`` (it writes
+``tests/golden/<precision>-<capability>/`` when no set matches).
 """
 
 from __future__ import annotations
@@ -27,7 +34,24 @@ CONTROLLERS = ("mvp", "single_view", "no_exploration", "fixed_25", "fixed_50")
 
 
 def _machine() -> dict:
-    return {"torch": torch.__version__, "precision": resolve_precision("auto")}
+    """What the arithmetic depends on: torch, the precision ``auto`` picks, ATen's kernels and
+    whether oneDNN (the convolutions) runs its AVX-512 kernels (unless ``ONEDNN_MAX_CPU_ISA`` caps it)."""
+    cpuinfo = Path("/proc/cpuinfo")
+    avx512 = cpuinfo.exists() and " avx512f" in cpuinfo.read_text()
+    isa = os.environ.get("ONEDNN_MAX_CPU_ISA", "").upper()
+    capped = bool(isa) and not isa.startswith(("AVX512", "AVX10", "ALL", "DEFAULT"))
+    return {"torch": torch.__version__, "precision": resolve_precision("auto"),
+            "cpu_capability": torch.backends.cpu.get_cpu_capability(), "onednn_avx512": bool(avx512 and not capped)}
+
+
+def _golden_set() -> Path | None:
+    """The folder of ``tests/golden`` whose ``machine`` (every key it names) is this machine's."""
+    machine = _machine()
+    for folder in sorted(p for p in GOLDEN.iterdir() if p.is_dir()):
+        named = json.loads(next(folder.glob("*.json")).read_text())["machine"]
+        if all(machine.get(k) == v for k, v in named.items()):
+            return folder
+    return None
 
 
 def _records(output_dir: Path, controller: str) -> list[dict]:
@@ -40,14 +64,19 @@ def _records(output_dir: Path, controller: str) -> list[dict]:
 
 @pytest.mark.parametrize("controller", CONTROLLERS)
 def test_a_seeded_pile_gives_the_committed_records(tmp_path, controller):
-    path = GOLDEN / f"{controller}.json"
-    records = _records(tmp_path, controller)
+    folder = _golden_set()
     if os.environ.get("MVP_WRITE_GOLDEN"):
-        path.write_text(json.dumps({"machine": _machine(), "records": records}, indent=1) + "\n")
+        machine = _machine()
+        folder = folder or GOLDEN / f"{machine['precision']}-{machine['cpu_capability'].lower()}"
+        folder.mkdir(exist_ok=True)
+        records = _records(tmp_path, controller)
+        (folder / f"{controller}.json").write_text(json.dumps({"machine": machine, "records": records}, indent=1)
+                                                   + "\n")
         return
-    golden = json.loads(path.read_text())
-    if golden["machine"] != _machine():
-        pytest.skip(f"golden records are from {golden['machine']}, this machine is {_machine()}")
+    if folder is None:
+        pytest.skip(f"no golden set in {GOLDEN} is for this machine, {_machine()}")
+    golden = json.loads((folder / f"{controller}.json").read_text())
+    records = _records(tmp_path, controller)
     assert len(records) == len(golden["records"])
     for got, expected in zip(records, golden["records"]):
         assert got == expected, f"attempt {expected['attempt']}: " + ", ".join(
