@@ -11,7 +11,7 @@ grasp_depth_m: 0.01           # the TCP goes this far below the observed surface
 grasp_candidates: 1000         # the map's best cells checked, best first, for one the hand clears (1: the best as it is)
 min_grip_depth_m: 0.015       # ... raised to clear walls and surface, the fingertips still reach this far below it (or the floor)
 align_wrist: true             # while reaching, turn the wrist toward the best grasp's angle (authors' code)
-attempt_unexecutable: false   # none executable ends the pile (no_grasp); true: execute the best one anyway
+attempt_unexecutable: true    # none executable: execute the best one anyway (the paper's protocol); false: end the pile (no_grasp)
 judge_grasps: false           # true: grasp_valid against the pile's ground-truth grasps (~1 s per attempt)
 record_video: false           # true: videos/pileNNN.mp4 (overview + wrist depth)
 torch_threads: 1              # torch CPU threads: 1 for one job per core (sweeps); 2 is faster alone, but float32 outputs may differ in the last bits (AVX2 kernels), so a pile may diverge

@@ -10,8 +10,9 @@ An attempt is three steps:
 3. **execute**: the arm executes that choice as it is; a failed grasp goes into the failure map.
 
 A pile ends when the bin is empty, after ``max_attempts`` attempts or
-``max_consecutive_failures`` failures in a row, or when nothing is left to execute
-(``NO_GRASP``). Every attempt is written as it happens; a run into a folder that holds results
+``max_consecutive_failures`` failures in a row (the paper: until the bin is empty); without
+``attempt_unexecutable``, also when nothing is left that the hand can execute (``NO_GRASP``,
+this project's early end). Every attempt is written as it happens; a run into a folder that holds results
 resumes it (``results.ResumableRun``).
 """
 
@@ -203,7 +204,7 @@ def run_pile(world: PickWorld, settings: ExperimentSettings, pile: int, add_atte
             if on_record is not None:
                 on_record(record, new)
             attempt += 1
-            if record["reason"] == NO_GRASP:
+            if record["reason"] == NO_GRASP and not settings.attempt_unexecutable:
                 end = PileEnd.NO_GRASP
                 break
             failures = 0 if record["success"] else failures + 1

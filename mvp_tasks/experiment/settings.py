@@ -20,9 +20,11 @@ class ExperimentSettings:
     ``grasp_candidates``: how many of the map's best cells are checked, best first, for one the
     hand can execute (its fingers and body clear the walls and the observed surface while the
     fingertips still reach ``min_grip_depth_m`` below the grasp's surface, or as low as the floor
-    lets them); 1 executes the map's best grasp as it is. When none of them is executable the
-    pile ends ("no_grasp"), unless ``attempt_unexecutable``, which executes the best one all the
-    same. ``judge_grasps``: compare every executed grasp with the ground-truth grasps of the
+    lets them); 1 executes the map's best grasp as it is. ``attempt_unexecutable`` (the paper's
+    protocol): when none of them is executable, the best one is executed all the same (raised to
+    clear the walls, its descent stops on contact and the gripper closes there), and a reach whose
+    map has no cell to pick counts as a failed attempt (``NO_GRASP``); false: either ends the pile
+    (``NO_GRASP``, not an attempt). ``judge_grasps``: compare every executed grasp with the ground-truth grasps of the
     settled pile (``grasp_valid`` in the record; about 1 s per attempt). ``align_wrist``: while
     reaching, the camera turns about the vertical at 1 rad/s per radian of the fingers' yaw error
     to the map's best grasp (the authors' code), so the hand arrives aligned with it.
@@ -39,7 +41,7 @@ class ExperimentSettings:
     grasp_candidates: int = 1000
     min_grip_depth_m: float = 0.015
     align_wrist: bool = True
-    attempt_unexecutable: bool = False
+    attempt_unexecutable: bool = True
     judge_grasps: bool = False
     record_video: bool = False
     torch_threads: int = 1

@@ -1,0 +1,130 @@
+"""When a pile ends, on a pick loop driven through its protocols alone (no simulator)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mvp_tasks.datatypes import ExecutableChoice, GraspOutcome, GridSpec, HeightField, YawOption
+from mvp_tasks.experiment.pick_loop import PickWorld, run_pile
+from mvp_tasks.experiment.records import NO_GRASP, PileEnd
+from mvp_tasks.experiment.settings import ExperimentSettings
+from mvp_tasks.interfaces import Grasp
+
+
+class Env:
+    def reset(self, seed=None):
+        pass
+
+
+class Bins:
+    """A pile of ``objects``; each success removes one."""
+
+    BIN_INNER_M = 0.30
+
+    def __init__(self, objects: int):
+        self.left, self.object_count, self.delivered = objects, objects, 0
+
+    def object_name(self, index: int) -> str:
+        return f"object_{index}"
+
+    def count_objects_in_bin(self) -> int:
+        return self.left
+
+    def count_objects_in_drop_bin(self) -> int:
+        return self.delivered
+
+
+class Arm:
+    """Reaches nowhere; its choices are ``executable`` or not, and every grasp succeeds while
+    ``successes`` last (an unexecutable one never does)."""
+
+    speed_mps, control_period_s, camera_xyz, sim_time_s = 0.1, 0.1, np.array([0.0, 0.0, 0.5]), 1.0
+
+    def __init__(self, bins: Bins, executable: bool, has_cell: bool = True, successes: int = 0):
+        self.bins, self.executable, self.has_cell, self.successes = bins, executable, has_cell, successes
+        self.executed = 0
+
+    def reseed(self, seed): pass
+    def move_to_start(self): pass
+    def yaw_rate_toward(self, angle_rad): return 0.0
+    def height_field(self, heights_m=None, grid=None): return HeightField(0.15, 0.1, heights_m=heights_m, grid=grid)
+
+    def choose_grasp(self, candidates, field, grasp_depth_m, min_grip_depth_m):
+        if not self.has_cell:
+            return None
+        grasp = Grasp(np.array([0.0, 0.0, 0.02]), 0.0, 0.03, quality=0.8)
+        return ExecutableChoice(grasp, 0, grasp.center_xyz, 0.03, (YawOption(0.0, 0.0),), self.executable)
+
+    def execute(self, choice):
+        self.executed += 1
+        if choice.executable and self.successes > 0:
+            self.successes -= 1
+            self.bins.left -= 1
+            self.bins.delivered += 1
+            return GraspOutcome("success", 2.0, object_index=0)
+        return GraspOutcome("missed", 2.0)
+
+
+class Map:
+    spec, edge_cells = GridSpec(), 1
+
+    def reset(self, keep_failures=True): pass
+    def add_failure(self, xy): pass
+    def grasp_candidates(self, limit): return iter(())
+    def best_grasp(self): return None
+    def mean_height(self): return np.full(self.spec.shape, np.nan)
+    @property
+    def observation_count(self): return np.zeros(self.spec.shape)
+
+
+class Policy:
+    viewpoints = 1
+
+    def reset(self, start_xyz): pass
+    def wants_observation(self, camera_xyz): return False
+    def command(self, grasp_map, camera_xyz): return None
+
+
+def _pile(arm_kwargs: dict, objects: int = 3, **settings):
+    bins = Bins(objects)
+    arm = Arm(bins, **arm_kwargs)
+    world = PickWorld(env=Env(), bins=bins, camera=None, arm=arm, predictor=None, grasp_map=Map(), policy=Policy())
+    records = []
+
+    def add(record):
+        records.append(record)
+        return True
+
+    return run_pile(world, ExperimentSettings(**settings), 0, add), records, arm
+
+
+def test_the_last_object_nothing_can_execute_still_gets_attempts_until_the_failure_limit():
+    summary, records, arm = _pile({"executable": False})
+    assert summary["end"] == PileEnd.CONSECUTIVE_FAILURES and summary["attempts"] == 5
+    assert arm.executed == 5 and all(r["reason"] == "missed" and r["executable"] is False for r in records)
+
+
+def test_the_early_end_stops_at_the_first_unexecutable_choice():
+    summary, records, arm = _pile({"executable": False}, attempt_unexecutable=False)
+    assert summary["end"] == PileEnd.NO_GRASP and summary["attempts"] == 1 and arm.executed == 0
+    assert records[0]["reason"] == NO_GRASP and records[0]["detail"] == "no grasp the hand can execute"
+
+
+def test_a_map_with_no_cell_counts_as_a_failure_under_the_papers_protocol():
+    summary, records, arm = _pile({"executable": True, "has_cell": False})
+    assert summary["end"] == PileEnd.CONSECUTIVE_FAILURES and len(records) == 5 and arm.executed == 0
+    assert {r["detail"] for r in records} == {"no cell the map may pick"}
+
+
+@pytest.mark.parametrize(("objects", "successes", "end", "attempts"), [
+    (3, 3, PileEnd.BIN_EMPTY, 3), (5, 2, PileEnd.CONSECUTIVE_FAILURES, 7), (3, 2, PileEnd.MAX_ATTEMPTS, 6)])
+def test_a_pile_runs_until_the_bin_is_empty_or_the_failures_end_it(objects, successes, end, attempts):
+    summary, records, _ = _pile({"executable": True, "successes": successes}, objects)
+    assert summary["end"] == end and summary["attempts"] == attempts  # at most 2 x objects attempts
+    assert summary["picked"] == successes and summary["objects_left"] == objects - successes
+
+
+def test_max_attempts_caps_a_pile():
+    summary, _, _ = _pile({"executable": False}, max_attempts=3)
+    assert summary["end"] == PileEnd.MAX_ATTEMPTS and summary["attempts"] == 3
