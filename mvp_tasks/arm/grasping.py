@@ -122,7 +122,8 @@ class Grasping:
             return self._outcome("unreachable", detail="no IK path to the pre-grasp or the grasp", phase="plan")
         to_pre, down, T_grasp, self._raised_m = plan
         try:
-            timed_pre, timed_down = self._time(to_pre, "pregrasp"), self._time(down, "descent")
+            timed_pre = self._time(to_pre, "pregrasp", self.approach_speed_mps)
+            timed_down = self._time(down, "descent")
         except RuntimeError as error:  # toppra found no timing: no way there
             return self._outcome("unreachable", detail=str(error), phase="plan")
 

@@ -53,13 +53,25 @@ class JointMotion:
 
     # ------------------------------------------------------------------ timed motions
 
-    def _time(self, waypoints: np.ndarray, phase: str | None = None) -> TimedPath:
-        """TOPP-RA timing of a joint path under the scaled Panda limits, sampled at the physics rate."""
+    def _time(self, waypoints: np.ndarray, phase: str | None = None, max_tcp_speed_mps: float | None = None
+              ) -> TimedPath:
+        """TOPP-RA timing of a joint path under the scaled Panda limits, sampled at the physics rate;
+        with ``max_tcp_speed_mps``, slowed down uniformly until the TCP moves no faster than that."""
         timed = time_joint_path(waypoints, self.velocity_limits_radps, self.acceleration_limits_radps2,
                                 self._sim_dt)
+        if max_tcp_speed_mps is not None and len(timed) > 1:
+            peak = self.peak_tcp_speed_mps(timed)
+            if peak > max_tcp_speed_mps:
+                timed = time_joint_path(waypoints, self.velocity_limits_radps, self.acceleration_limits_radps2,
+                                        self._sim_dt, slow_down=peak / max_tcp_speed_mps * (1.0 + 1e-6))
         if phase is not None:
             self.timed_paths[phase] = timed
         return timed
+
+    def peak_tcp_speed_mps(self, timed: TimedPath) -> float:
+        """The TCP's highest speed along a timed path (finite differences of its forward kinematics)."""
+        xyz = np.array([self._ik_tcp.forward(self._q_full(q))[:3, 3] for q in timed.q])
+        return float(np.max(np.linalg.norm(np.diff(xyz, axis=0), axis=1)) / timed.dt_s)
 
     def _run(self, timed: TimedPath, watch_fixtures: bool = True, stop_on_objects: bool = False,
              require_convergence: bool = True, tolerance_rad: float = CONVERGED_RAD) -> str:

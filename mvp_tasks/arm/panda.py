@@ -83,8 +83,10 @@ class PandaArm(Reaching, Grasping, JointMotion):
     hand is ~20 cm long along the finger axis) clear the bin walls and the floor by
     ``wall_clearance_m`` and the observed surface it is given (``arm.clearance``), the observed
     surface by the fingers only (``surface_parts="fingers"``: the palm pushes aside the objects
-    it meets, and stops on contact) or by the whole hand (``"hand"``); ``seed``: the start
-    jitter's stream.
+    it meets, and stops on contact) or by the whole hand (``"hand"``); ``approach_speed_mps``: the
+    TCP's top speed on the way from the last view to the pre-grasp (the paper's end-effector speed,
+    so that every controller approaches as it reaches; None: the joint limits alone); ``seed``:
+    the start jitter's stream.
     """
 
     def __init__(self, env=None, speed_mps: float = 0.1, control_period_s: float = 0.1,
@@ -97,7 +99,7 @@ class PandaArm(Reaching, Grasping, JointMotion):
                  gripper_speed_mps: float = 0.1, collision_force_n: float = 50.0,
                  contact_stop_force_n: float = 20.0, settle_timeout_s: float = 1.0,
                  avoid_walls: bool = True, wall_clearance_m: float = 0.005, surface_parts: str = "hand",
-                 seed: int = 0):
+                 approach_speed_mps: float | None = 0.1, seed: int = 0):
         positive = dict(speed_mps=speed_mps, control_period_s=control_period_s, z_max_m=z_max_m,
                         z_min_m=z_min_m, pregrasp_height_m=pregrasp_height_m,
                         min_tcp_height_m=min_tcp_height_m, lift_height_m=lift_height_m,
@@ -136,6 +138,8 @@ class PandaArm(Reaching, Grasping, JointMotion):
         self.avoid_walls = check_bool("arm.avoid_walls", avoid_walls)
         self.wall_clearance_m = float(wall_clearance_m)
         self.surface_parts = check_choice("arm.surface_parts", surface_parts, SURFACE_PARTS)
+        self.approach_speed_mps = None if approach_speed_mps is None else check_positive(
+            "arm.approach_speed_mps", approach_speed_mps)
         self.reseed(seed)
         #: Set to a list to record (sim_time_s, camera_xyz, tcp_xyz) after every physics step.
         self.trace: list | None = None

@@ -52,14 +52,15 @@ def _check_limits(name: str, limits, dof: int) -> np.ndarray:
 
 
 def time_joint_path(waypoints: np.ndarray, velocity_limits_radps, acceleration_limits_radps2,
-                    dt_s: float, gridpoints: int | None = None) -> TimedPath:
+                    dt_s: float, gridpoints: int | None = None, slow_down: float = 1.0) -> TimedPath:
     """Time a joint path through ``waypoints`` (N, dof), starting and ending at rest.
 
     The geometric path is a cubic spline through the waypoints, parametrised by cumulative
     joint-space arc length; TOPP-RA finds the fastest timing with |qd| <= velocity limits and
     |qdd| <= acceleration limits at ``gridpoints`` points (piecewise-constant path
     acceleration in between), and the result is sampled every ``dt_s`` (the control period),
-    uniformly slowed down where needed so that every sample is within the limits.
+    uniformly slowed down where needed so that every sample is within the limits, and by
+    ``slow_down`` (>= 1) at least: every speed divided by it, the duration multiplied.
     Repeated waypoints are dropped; a path of one distinct point gives a single sample.
     """
     q = np.asarray(waypoints, dtype=np.float64)
@@ -70,6 +71,8 @@ def time_joint_path(waypoints: np.ndarray, velocity_limits_radps, acceleration_l
     amax = _check_limits("acceleration_limits_radps2", acceleration_limits_radps2, dof)
     if not (np.isfinite(dt_s) and dt_s > 0):
         raise ValueError(f"dt_s must be a positive number, got {dt_s!r}")
+    if not (np.isfinite(slow_down) and slow_down >= 1.0):
+        raise ValueError(f"slow_down must be a number >= 1, got {slow_down!r}")
 
     step = np.linalg.norm(np.diff(q, axis=0), axis=1)
     keep = np.concatenate([[True], step > 1e-9])
@@ -97,7 +100,7 @@ def time_joint_path(waypoints: np.ndarray, velocity_limits_radps, acceleration_l
     # TOPP-RA enforces the limits at its gridpoints; between them a curved path can exceed
     # them slightly. Slowing the whole trajectory down by k scales qd by 1/k and qdd by
     # 1/k^2, so a few rounds of uniform time scaling make every sample feasible.
-    stretch = 1.0
+    stretch = float(slow_down)
     for _ in range(8):
         duration = float(trajectory.duration) * stretch
         n = int(np.ceil(duration / dt_s - 1e-9))

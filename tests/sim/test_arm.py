@@ -242,3 +242,24 @@ def test_the_panda_and_the_task_meet_the_pick_loops_contracts(env, arm):
 
     assert isinstance(arm, PickingArm) and not isinstance(object(), PickingArm)
     assert isinstance(env.unwrapped, PickBins)
+
+
+@pytest.mark.parametrize("approach_speed_mps", [0.1, None])
+def test_the_approach_from_the_single_view_moves_at_the_reach_speed(env, approach_speed_mps):
+    """Single view's move from its view at 0.5 m to the pre-grasp keeps to Table I's 0.1 m/s, as
+    every controller's approach does; None leaves it to the joint limits (faster)."""
+    env.reset(seed=0)
+    arm = PandaArm(env=env, seed=0, start_jitter_m=0.0, approach_speed_mps=approach_speed_mps)
+    arm.move_to_start()
+    obj_xy = env.unwrapped.object_poses()[0][:2]
+    target = -0.04 * np.sign(obj_xy)
+    tcp_start = arm.tcp_xyz
+    arm.execute_grasp(Grasp([target[0], target[1], 0.03], 0.3, 0.04, quality=1.0))
+    approach = arm.timed_paths["pregrasp"]
+    peak = arm.peak_tcp_speed_mps(approach)
+    distance = np.linalg.norm(np.array([target[0], target[1], 0.03 + arm.pregrasp_height_m]) - tcp_start)
+    if approach_speed_mps is None:
+        assert peak > 0.15
+    else:
+        assert peak <= 0.1 * (1 + 1e-3)
+        assert approach.duration_s >= distance / 0.1  # about 3 s for the 0.3 m down to the pre-grasp
