@@ -33,10 +33,16 @@ class BinnedPoints:
 
 
 class PointBinner:
-    """Bins world points for a grid of ``spec``; its buffers are reused from frame to frame."""
+    """Bins world points for a grid of ``spec``; its buffers are reused from frame to frame.
 
-    def __init__(self, spec: GridSpec) -> None:
+    ``clip_outside``: False drops a point outside the grid (to the trash); True moves it to the
+    nearest border cell, as the authors' ``GridWorld.pos_to_cell`` clips every cell index (so what
+    the camera sees beyond the map lands on the map's outer ring). Non-finite points are dropped
+    either way."""
+
+    def __init__(self, spec: GridSpec, clip_outside: bool = False) -> None:
         self.spec = spec
+        self.clip_outside = bool(clip_outside)
         n, nq, na = spec.cells, spec.quality_bins, spec.angle_bins
         #: The flat index of the extra cell that takes the ignored points.
         self.trash = n * n
@@ -50,7 +56,8 @@ class PointBinner:
     def bin(self, pts: np.ndarray, q: np.ndarray, a: np.ndarray, w: np.ndarray) -> BinnedPoints:
         """Cells and bins of points ``pts`` (N, 3) with qualities ``q``, angles ``a`` (rad) and
         widths ``w`` (N,), all floating point. A point with any non-finite value or outside the
-        grid goes to the trash; a quality is clipped to the first or last bin and an angle
+        grid goes to the trash (with ``clip_outside``, one outside the grid goes to its nearest
+        border cell); a quality is clipped to the first or last bin and an angle
         wrapped mod pi."""
         size = pts.shape[0]
         spec = self.spec
@@ -93,14 +100,23 @@ class PointBinner:
             # infinite and huge values convert to the most negative integer (x86) or saturate
             # (ARM), and fail it too (tests/core/test_grid_map.py checks this platform).
             x -= x0 * inv - 1.0
+            y -= y0 * inv - 1.0
+            if self.clip_outside:  # onto [1, n + 1) before truncation: the border cells
+                finite_xy = ws.take("finite_xy", size, np.bool_)
+                np.isfinite(x, out=finite_xy)
+                finite_xy &= np.isfinite(y)
+                hi = n + 1.0 - 1e-6
+                np.clip(x, 1.0, hi, out=x)
+                np.clip(y, 1.0, hi, out=y)
             np.copyto(cell, x, casting="unsafe")
             cell -= 1
-            y -= y0 * inv - 1.0
             np.copyto(index, y, casting="unsafe")
             index -= 1
             np.less(cell.view(self._unsigned_dtype), n, out=valid)
             np.less(index.view(self._unsigned_dtype), n, out=tmp)
             valid &= tmp
+            if self.clip_outside:
+                valid &= finite_xy
             if q_in_range and a_in_range and w_finite:
                 np.isfinite(z, out=tmp)
             else:

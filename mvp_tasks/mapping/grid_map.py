@@ -33,12 +33,17 @@ from mvp_tasks.validation import (
 SELECTIONS = ("observed", "prior")
 
 __all__ = [
+    "OUTSIDE_POINTS",
     "SELECTIONS",
     "GridMap",
     "GridSpec",
     "axial_mean_rad",
     "quality_entropy",
 ]
+
+
+#: What ``GridMap.add_observation`` does with a point outside the map (see ``GridMap``).
+OUTSIDE_POINTS = ("drop", "clip")
 
 
 class GridMap(GraspSelection):
@@ -60,6 +65,11 @@ class GridMap(GraspSelection):
     prior-included mean sits near the prior's 0.5, never wins; ``selection="prior"`` ranks by
     the prior-included mean over every observed cell, as the authors' code does. The entropy
     keeps the prior either way.
+
+    ``outside_points``: what ``add_observation`` does with a finite point outside the map:
+    "drop" ignores it; "clip" adds it to the nearest border cell, as the authors' code does
+    (``GridWorld.pos_to_cell`` clips the cell indices), so the outer ring collects what the camera
+    sees past the map's edge.
     """
 
     def __init__(
@@ -72,6 +82,7 @@ class GridMap(GraspSelection):
         selection: str = "observed",
         min_observations: int = 5,
         min_width_m: float = 0.005,
+        outside_points: str = "clip",
     ) -> None:
         spec = GridSpec() if spec is None else spec
         if not isinstance(spec, GridSpec):
@@ -94,7 +105,8 @@ class GridMap(GraspSelection):
         nq, na = spec.quality_bins, spec.angle_bins
         # Observed counts only (the prior is added when read). One extra "trash" cell at flat
         # index n * n takes the ignored points (see .binning).
-        self._binner = PointBinner(spec)
+        self.outside_points = check_choice("map.outside_points", outside_points, OUTSIDE_POINTS)
+        self._binner = PointBinner(spec, clip_outside=self.outside_points == "clip")
         self._q_buf = np.zeros((n * n + 1) * nq)
         self._j_buf = np.zeros((n * n + 1) * na * nq)
         self._q_obs = self._q_buf[: n * n * nq].reshape(n, n, nq)

@@ -36,10 +36,11 @@ def synthetic_detection(rng: np.random.Generator, camera_xyz=CAMERA_XYZ) -> tupl
 
 
 class ReferenceGridMap:
-    """A plain grid map that bins with ``np.unique`` rows, as the authors' code does."""
+    """A plain grid map that bins with ``np.unique`` rows, as the authors' code does; ``clip``: a
+    finite point past the map goes to its nearest border cell (their ``pos_to_cell``)."""
 
-    def __init__(self, spec: GridSpec) -> None:
-        self.spec = spec
+    def __init__(self, spec: GridSpec, clip: bool = False) -> None:
+        self.spec, self.clip = spec, clip
         n = spec.cells
         self.hist = np.full((n, n, spec.angle_bins, spec.quality_bins), spec.prior_count)
         self.count = np.zeros((n, n))
@@ -53,6 +54,8 @@ class ReferenceGridMap:
         iy = np.floor((points_xyz[:, 1] - y0) / spec.cell_size_m)
         ok = np.isfinite(points_xyz).all(axis=1) & np.isfinite(quality)
         ok &= np.isfinite(angle_rad) & np.isfinite(width_m)
+        if self.clip:
+            ix, iy = np.clip(ix, 0, spec.cells - 1), np.clip(iy, 0, spec.cells - 1)
         ok &= (ix >= 0) & (ix < spec.cells) & (iy >= 0) & (iy < spec.cells)
         ix, iy = ix[ok].astype(int), iy[ok].astype(int)
         qb = np.clip((quality[ok] * spec.quality_bins).astype(int), 0, spec.quality_bins - 1)

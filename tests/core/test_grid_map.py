@@ -57,7 +57,7 @@ def test_grid_spec_geometry():
 
 
 def test_counts_match_hand_computed_bins():
-    grid = GridMap(SMALL, edge_cells=0)
+    grid = GridMap(SMALL, edge_cells=0, outside_points="drop")
     ignored = grid.add_observation(*_arrays(VALID + INVALID))
     assert ignored == len(INVALID) == grid.ignored_points
 
@@ -95,7 +95,7 @@ def test_counts_match_hand_computed_bins():
 
 
 def test_updates_accumulate_and_reset_clears():
-    grid = GridMap(SMALL, edge_cells=0)
+    grid = GridMap(SMALL, edge_cells=0, outside_points="drop")
     grid.add_observation(*_arrays(VALID))
     assert grid.add_observation(*_arrays(VALID + INVALID[:2])) == 2
     assert grid.ignored_points == 2
@@ -117,9 +117,9 @@ NOT_ON_EDGE = [row for row in INVALID if row[0] != 0.0100]
 )
 def test_float32_image_shaped_input_bins_the_same(rows):
     pts, q, a, w = _arrays(rows)
-    grid64 = GridMap(SMALL, edge_cells=0)
+    grid64 = GridMap(SMALL, edge_cells=0, outside_points="drop")
     ignored64 = grid64.add_observation(pts, q, a, w)
-    grid32 = GridMap(SMALL, edge_cells=0)
+    grid32 = GridMap(SMALL, edge_cells=0, outside_points="drop")
     shape = (len(rows), 1)
     ignored32 = grid32.add_observation(
         pts.astype(np.float32).reshape(*shape, 3), q.astype(np.float32).reshape(shape),
@@ -133,7 +133,7 @@ def test_float32_image_shaped_input_bins_the_same(rows):
 
 def test_far_and_non_finite_points_are_ignored():
     """Huge, infinite and NaN coordinates must not wrap around into the grid."""
-    grid = GridMap(SMALL, edge_cells=0)
+    grid = GridMap(SMALL, edge_cells=0, outside_points="drop")
     far = [1e7, -1e7, 2.0**32 * 0.005, 1e12, -1e12, 1e30, -1e30, math.inf, -math.inf, math.nan]
     pts = np.array([[v, 0.001, 0.0] for v in far] + [[0.001, v, 0.0] for v in far])
     n = len(pts)
@@ -149,7 +149,7 @@ def test_far_and_non_finite_points_are_ignored():
 
 def test_entropy_single_bin_is_zero_without_prior():
     spec = GridSpec(size_m=0.02, cell_size_m=0.005, quality_bins=10, prior_count=0.0)
-    grid = GridMap(spec, edge_cells=0)
+    grid = GridMap(spec, edge_cells=0, outside_points="drop")
     pts = np.tile([[0.001, 0.001, 0.0]], (7, 1))
     grid.add_observation(pts, np.full(7, 0.73), np.linspace(0, 3, 7), np.full(7, 0.02))
     h = grid.entropy()
@@ -160,14 +160,14 @@ def test_entropy_single_bin_is_zero_without_prior():
 
 def test_entropy_one_observation_per_bin_is_log_nq():
     spec = GridSpec(size_m=0.02, cell_size_m=0.005, quality_bins=10, prior_count=0.0)
-    grid = GridMap(spec, edge_cells=0)
+    grid = GridMap(spec, edge_cells=0, outside_points="drop")
     q = (np.arange(10) + 0.5) / 10
     grid.add_observation(np.tile([[-0.004, 0.006, 0.0]], (10, 1)), q, np.zeros(10), np.zeros(10))
     assert grid.entropy()[1, 3] == pytest.approx(math.log(10), abs=1e-12)
 
 
 def test_entropy_with_prior_by_hand():
-    grid = GridMap(GridSpec(size_m=0.02, cell_size_m=0.005), edge_cells=0)  # N_q 10, N_phi 18
+    grid = GridMap(GridSpec(size_m=0.02, cell_size_m=0.005), edge_cells=0, outside_points="drop")  # N_q 10, N_phi 18
     grid.add_observation(np.tile([[0.0, 0.0, 0.0]], (3, 1)), [0.05] * 3, [0.0] * 3, [0.0] * 3)
     p = np.array([21.0] + [18.0] * 9) / 183.0
     h = grid.entropy()
@@ -193,7 +193,7 @@ def _axial_distance_to(angle: float, target: float) -> float:
 
 
 def test_axial_mean_of_5_and_175_degrees_is_0_not_90():
-    grid = GridMap(GridSpec(size_m=0.02, cell_size_m=0.005), edge_cells=0, min_observations=1)
+    grid = GridMap(GridSpec(size_m=0.02, cell_size_m=0.005), edge_cells=0, min_observations=1, outside_points="drop")
     pts = np.tile([[0.0, 0.0, 0.01]], (2, 1))
     grid.add_observation(pts, [0.9, 0.9], np.radians([5.0, 175.0]), [0.02, 0.02])
     angle = grid.mean_angle()[2, 2]
@@ -204,7 +204,7 @@ def test_axial_mean_of_5_and_175_degrees_is_0_not_90():
 
 
 def test_axial_mean_is_quality_weighted():
-    grid = GridMap(GridSpec(size_m=0.02, cell_size_m=0.005), edge_cells=0)
+    grid = GridMap(GridSpec(size_m=0.02, cell_size_m=0.005), edge_cells=0, outside_points="drop")
     pts = np.tile([[0.0, 0.0, 0.01]], (2, 1))
     grid.add_observation(pts, [0.95, 0.35], np.radians([5.0, 175.0]), [0.02, 0.02])
     # Bin centres: 5 and 175 deg; quality-bin values 0.95 and 0.35.
@@ -262,7 +262,7 @@ def test_bad_grid_map_raises(kwargs, field):
 
 
 def test_bad_observation_raises():
-    grid = GridMap(SMALL, edge_cells=0)
+    grid = GridMap(SMALL, edge_cells=0, outside_points="drop")
     pts, q, a, w = _arrays(VALID)
     with pytest.raises(ValueError, match=r"quality must have one value per point \(5\), got 4"):
         grid.add_observation(pts, q[:4], a, w)
@@ -292,17 +292,39 @@ def test_map_config_composes_and_instantiates(path):
         assert grid.spec.center_xy == (0.0, 0.0)
 
 
+@pytest.mark.parametrize("outside_points", ["drop", "clip"])
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_grid_map_bins_as_the_np_unique_reference_does(seed):
+def test_grid_map_bins_as_the_np_unique_reference_does(seed, outside_points):
     """Frames of 90,000 points (NaN depth, points beyond the grid) against the authors' binning."""
     from grid_map_reference import ReferenceGridMap, check_same, synthetic_detection
 
     rng = np.random.default_rng(seed)
     spec = GridSpec()
-    grid, ref = GridMap(spec), ReferenceGridMap(spec)
+    grid, ref = GridMap(spec, outside_points=outside_points), ReferenceGridMap(spec, clip=outside_points == "clip")
     for camera in ([0.01, -0.005, 0.35], [0.12, 0.1, 0.3], [-0.15, 0.0, 0.45]):  # the last two overhang the grid
         detection = synthetic_detection(rng, np.array(camera))
         grid.add_observation(*detection)
         ref.add_observation(*detection)
         check_same(grid, ref)
     np.testing.assert_allclose(np.nan_to_num(grid.mean_width()), ref.width_sum / np.maximum(ref.count, 1))
+
+
+def test_clipped_outside_points_land_on_the_border():
+    """outside_points="clip" (the authors' GridWorld.pos_to_cell): a finite point past the map is
+    added to its nearest border cell; non-finite points are still dropped; "drop" ignores both."""
+    pts = np.array([[1.0, 0.001, 0.0], [-1.0, -1.0, 0.0], [0.001, 1e30, 0.0], [math.inf, 0.0, 0.0],
+                    [math.nan, 0.0, 0.0], [0.0, 0.0, math.nan], [0.001, 0.001, 0.0]])
+    n = len(pts)
+    dropped = GridMap(SMALL, edge_cells=0, outside_points="drop")
+    assert dropped.add_observation(pts, np.full(n, 0.5), np.zeros(n), np.zeros(n)) == n - 1
+    clipped = GridMap(SMALL, edge_cells=0, outside_points="clip")
+    assert clipped.add_observation(pts, np.full(n, 0.5), np.zeros(n), np.zeros(n)) == 3
+    count = clipped.observation_count
+    cells = SMALL.cells
+    inner = dropped.observation_count
+    assert count.sum() == 4 and inner.sum() == 1
+    assert count[cells - 1, cells // 2] == 1 + (inner[cells - 1, cells // 2])  # x past +edge
+    assert count[0, 0] == 1                                                  # past both -edges
+    assert count[:, cells - 1].sum() == 1                                    # y = 1e30
+    with pytest.raises(ValueError, match="outside_points"):
+        GridMap(SMALL, outside_points="wrap")
