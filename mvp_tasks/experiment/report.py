@@ -7,7 +7,16 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from mvp_tasks.experiment.archive import RunFiles, load_runs
-from mvp_tasks.experiment.metrics import ATTEMPT_REASONS, NEAR_WALL_M, diagnose, summarize
+from mvp_tasks.experiment.metrics import (
+    ATTEMPT_REASONS,
+    CAPPED_DESCENT_SHARE,
+    EDGE_XY_M,
+    NEAR_WALL_M,
+    diagnose,
+    reach_statistics,
+    summarize,
+)
+from mvp_tasks.experiment.paper import PAPER_TABLE_II
 from mvp_tasks.experiment.records import NO_GRASP
 from mvp_tasks.experiment.rows import RowKey
 from mvp_tasks.experiment.statistics import (
@@ -196,6 +205,26 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
                  "An attempt is an executed grasp; a pile whose map holds no grasp the hand can execute ends "
                  "without one (last column). "
                  "Objects cleared: delivered to the drop bin, of the objects the piles started with.")
+    lines += ["", "**Beside the paper** (Morrison et al. 2019, Table II: a real Panda, 20-object piles, "
+              "success per attempt):", "",
+              "| Configuration | Success (%) | Paper | Time per pick (s) | Paper | MPPH | Paper | Viewpoints | Paper |",
+              "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for run, r in zip(runs, rows):
+        paper = PAPER_TABLE_II.get(run.key)
+        theirs = ["-"] * 4 if paper is None else [f"{paper.success_pct:.0f}", f"{paper.time_s:.1f}",
+                                                  f"{paper.mpph:.0f}", f"{paper.viewpoints:.0f}"]
+        ours = [f"{r['success_rate_pct']:.1f}", f"{r['mean_time_s']:.2f}", f"{r['mpph']:.0f}",
+                f"{r['mean_viewpoints']:.1f}"]
+        lines.append(f"| {r['configuration']} | " + " | ".join(f"{o} | {t}" for o, t in zip(ours, theirs)) + " |")
+    lines += ["", f"**How the camera moved**: mean viewpoints per attempt, the share of camera positions within "
+              f"{100 * (0.15 - EDGE_XY_M):.1f} cm of the workspace's edge (|x| or |y| >= {100 * EDGE_XY_M:.1f} cm) "
+              f"and of reach steps descending at the cap (vertical share {CAPPED_DESCENT_SHARE:g}):", "",
+              "| Configuration | Viewpoints | Paper | On the edge (%) | Capped descent (%) |", "|---|---:|---:|---:|---:|"]
+    for run, r in zip(runs, rows):
+        paper, moved = PAPER_TABLE_II.get(run.key), reach_statistics(run.records)
+        lines.append(f"| {r['configuration']} | {r['mean_viewpoints']:.1f} | "
+                     f"{'-' if paper is None else f'{paper.viewpoints:.0f}'} | {_fmt(100 * moved['edge_share'])} | "
+                     f"{_fmt(100 * moved['capped_share'])} |")
     lines += ["", "**Why attempts ended** (% of attempts; collision rates of executed grasps by the distance from "
               f"the grasp centre to the nearest inner wall, {NEAR_WALL_M * 100:.0f} cm apart; valid: the grasp "
               "matches a ground-truth grasp of the pile, judged with `experiment.judge_grasps=true`):", "",

@@ -205,3 +205,15 @@ def test_a_damaged_archive_names_its_line(tmp_path):
         f.write('{"record": "attempt", "run": "0", "pile": 0}\n')
     with pytest.raises(ValueError, match="line 1: record 'attempt' of run '0'"):
         read_archive(path)
+
+
+def test_table2_puts_the_papers_figures_beside_each_row(tmp_path):
+    from mvp_tasks.experiment.paper import PAPER_TABLE_II
+    from mvp_tasks.experiment.report import write_table
+
+    runs = [_run("/o/mvp", [0, 1], key=RowKey.mvp(0.2)), _run("/o/sv", [0, 1], key=RowKey.single_view(variant=GRID_MAP))]
+    md, _ = write_table(runs, tmp_path)
+    text = md.read_text()
+    assert "| MVP, gamma = 0.2 | 50.0 | 79 | 3.50 | 9.2 |" in text and "| 308 |" in text
+    assert "| Single viewpoint, grid map | 50.0 | - |" in text  # this project's row: none in the paper
+    assert len(PAPER_TABLE_II) == 13 and PAPER_TABLE_II[RowKey.single_view()].mpph == 281
