@@ -9,9 +9,12 @@ the AVX2 kernels: AMD EPYC, or an AVX-512 machine with ``ATEN_CPU_CAPABILITY=avx
 ONEDNN_MAX_CPU_ISA=AVX2``: the machine key names both). On a machine no set matches, the test is
 skipped, not failed.
 
-A change that moves a number on purpose rewrites the matching set, and says so in its commit:
-``MVP_WRITE_GOLDEN=1 python -m pytest tests/sim/test_golden.py`` (it writes
-``tests/golden/<precision>-<capability>/`` when no set matches).
+A set may name config ``overrides`` it was written with: a set that could not be rewritten after
+a change of the defaults (no machine of its kind at hand) keeps the options that restore the
+defaults it was written under, and still checks that nothing else moved. A change that moves a
+number on purpose rewrites the matching set, and says so in its commit:
+``MVP_WRITE_GOLDEN=1 python -m pytest tests/sim/test_golden.py`` (it keeps the set's overrides,
+and writes ``tests/golden/<precision>-<capability>/`` when no set matches).
 """
 
 from __future__ import annotations
@@ -54,10 +57,10 @@ def _golden_set() -> Path | None:
     return None
 
 
-def _records(output_dir: Path, controller: str) -> list[dict]:
+def _records(output_dir: Path, controller: str, overrides: list[str]) -> list[dict]:
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        cfg = compose("config", overrides=["task.num_objects=3", "experiment.piles=1",
-                                           f"controller={controller}", f"output_dir={output_dir}"])
+        cfg = compose("config", overrides=["task.num_objects=3", "experiment.piles=1", f"controller={controller}",
+                                           f"output_dir={output_dir}", *overrides])
     run(cfg)
     return [{k: v for k, v in r.items() if "wall" not in k} for r in read_results(output_dir / "results.jsonl")]
 
@@ -69,14 +72,15 @@ def test_a_seeded_pile_gives_the_committed_records(tmp_path, controller):
         machine = _machine()
         folder = folder or GOLDEN / f"{machine['precision']}-{machine['cpu_capability'].lower()}"
         folder.mkdir(exist_ok=True)
-        records = _records(tmp_path, controller)
-        (folder / f"{controller}.json").write_text(json.dumps({"machine": machine, "records": records}, indent=1)
-                                                   + "\n")
+        path = folder / f"{controller}.json"
+        overrides = json.loads(path.read_text()).get("overrides", []) if path.exists() else []
+        records = _records(tmp_path, controller, overrides)
+        path.write_text(json.dumps({"machine": machine, "overrides": overrides, "records": records}, indent=1) + "\n")
         return
     if folder is None:
         pytest.skip(f"no golden set in {GOLDEN} is for this machine, {_machine()}")
     golden = json.loads((folder / f"{controller}.json").read_text())
-    records = _records(tmp_path, controller)
+    records = _records(tmp_path, controller, golden.get("overrides", []))
     assert len(records) == len(golden["records"])
     for got, expected in zip(records, golden["records"]):
         assert got == expected, f"attempt {expected['attempt']}: " + ", ".join(
