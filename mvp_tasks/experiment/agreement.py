@@ -45,7 +45,7 @@ def agreement_rows(runs: list[Run], reference: list[Run]) -> list[dict]:
                         f"{name}_reference_ci95": _pct(everywhere),
                         f"{name}_reference_same_piles_pct": 100 * same.value,
                         f"{name}_reference_same_piles_ci95": _pct(same),
-                        f"{name}_inside": _inside(value, everywhere) and _inside(value, same)})
+                        f"{name}_inside_all": _inside(value, everywhere), f"{name}_inside_same": _inside(value, same)})
         rows.append(row)
     return rows
 
@@ -57,10 +57,10 @@ def write_agreement(runs: list[Run], reference: list[Run], reference_name: str, 
         raise ValueError(f"reference={reference_name!r} has none of the source's rows")
     lines = [f"# Against {reference_name}", "",
              "Success per grasp and objects cleared (%) of each row, beside the reference row's value and "
-             "pile-bootstrap 95 % interval, over all its piles and over the piles run here; inside: within both.",
+             "pile-bootstrap 95 % interval, over all its piles and over the piles run here, and whether it lies within each.",
              "",
-             "| Configuration | Piles | Success | Reference (all piles) | Reference (same piles) | Inside | "
-             "Cleared | Reference (all piles) | Reference (same piles) | Inside |",
+             "| Configuration | Piles | Success | Reference (all piles) | Reference (same piles) | Within (all / same) | "
+             "Cleared | Reference (all piles) | Reference (same piles) | Within (all / same) |",
              "|---|---:|---:|---:|---:|---|---:|---:|---:|---|"]
     for r in rows:
         cells = [r["configuration"], str(r["piles"])]
@@ -68,7 +68,7 @@ def write_agreement(runs: list[Run], reference: list[Run], reference_name: str, 
             cells += [f"{r[f'{name}_pct']:.1f}",
                       f"{r[f'{name}_reference_pct']:.1f} ({r[f'{name}_reference_ci95']})",
                       f"{r[f'{name}_reference_same_piles_pct']:.1f} ({r[f'{name}_reference_same_piles_ci95']})",
-                      "yes" if r[f"{name}_inside"] else "**no**"]
+                      "/".join("yes" if r[f"{name}_inside_{k}"] else "**no**" for k in ("all", "same"))]
         lines.append("| " + " | ".join(cells) + " |")
     path = Path(out_dir) / "agreement.md"
     path.write_text("\n".join(lines) + "\n")

@@ -29,9 +29,9 @@ def test_a_row_is_checked_against_the_same_rows_intervals():
     assert mvp["piles"] == 3 and mvp["success_pct"] == pytest.approx(100 * 8 / 12)
     assert mvp["success_reference_pct"] == pytest.approx(62.5)
     assert mvp["success_reference_same_piles_pct"] == pytest.approx(100 * 8 / 12)
-    assert mvp["success_inside"] and mvp["cleared_inside"]
+    assert mvp["success_inside_all"] and mvp["success_inside_same"] and mvp["cleared_inside_same"]
     single = rows["Single viewpoint"]
-    assert single["success_pct"] == 0.0 and not single["success_inside"] and not single["cleared_inside"]
+    assert single["success_pct"] == 0.0 and not single["success_inside_all"] and not single["cleared_inside_same"]
 
 
 def test_no_common_row_is_an_error(tmp_path):
