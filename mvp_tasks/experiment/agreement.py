@@ -11,7 +11,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from mvp_tasks.experiment.report import Run
-from mvp_tasks.experiment.statistics import Estimate, cleared_counts, pile_counts, pooled_ratio
+from mvp_tasks.experiment.statistics import (
+    Estimate,
+    cleared_counts,
+    paired_ratio_difference,
+    pile_counts,
+    pooled_ratio,
+)
 
 
 def _on_piles(counts: dict[int, tuple[int, int]], piles: set[int]) -> dict[int, tuple[int, int]]:
@@ -20,6 +26,10 @@ def _on_piles(counts: dict[int, tuple[int, int]], piles: set[int]) -> dict[int, 
 
 def _pct(estimate: Estimate) -> str:
     return "-" if estimate.piles == 0 else f"{100 * estimate.low:.0f}-{100 * estimate.high:.0f}"
+
+
+def _signed(estimate: Estimate) -> str:
+    return "-" if estimate.piles == 0 else f"{100 * estimate.low:+.0f} to {100 * estimate.high:+.0f}"
 
 
 def _inside(value: float, estimate: Estimate) -> bool:
@@ -41,11 +51,13 @@ def agreement_rows(runs: list[Run], reference: list[Run]) -> list[dict]:
                 ("cleared", cleared_counts(run.records, run.piles), cleared_counts(ref.records, ref.piles))):
             value = pooled_ratio(_on_piles(counts, piles)).value
             everywhere, same = pooled_ratio(ref_counts), pooled_ratio(_on_piles(ref_counts, piles))
+            diff = paired_ratio_difference(_on_piles(counts, piles), _on_piles(ref_counts, piles))
             row.update({f"{name}_pct": 100 * value, f"{name}_reference_pct": 100 * everywhere.value,
                         f"{name}_reference_ci95": _pct(everywhere),
                         f"{name}_reference_same_piles_pct": 100 * same.value,
                         f"{name}_reference_same_piles_ci95": _pct(same),
-                        f"{name}_inside_all": _inside(value, everywhere), f"{name}_inside_same": _inside(value, same)})
+                        f"{name}_inside_all": _inside(value, everywhere), f"{name}_inside_same": _inside(value, same),
+                        f"{name}_difference_pct": 100 * diff.value, f"{name}_difference_ci95": _signed(diff)})
         rows.append(row)
     return rows
 
@@ -57,18 +69,20 @@ def write_agreement(runs: list[Run], reference: list[Run], reference_name: str, 
         raise ValueError(f"reference={reference_name!r} has none of the source's rows")
     lines = [f"# Against {reference_name}", "",
              "Success per grasp and objects cleared (%) of each row, beside the reference row's value and "
-             "pile-bootstrap 95 % interval, over all its piles and over the piles run here, and whether it lies within each.",
+             "pile-bootstrap 95 % interval, over all its piles and over the piles run here, whether it lies within each, "
+             "and the difference from the reference on the same piles with its paired bootstrap 95 % interval.",
              "",
              "| Configuration | Piles | Success | Reference (all piles) | Reference (same piles) | Within (all / same) | "
-             "Cleared | Reference (all piles) | Reference (same piles) | Within (all / same) |",
-             "|---|---:|---:|---:|---:|---|---:|---:|---:|---|"]
+             "Difference | Cleared | Reference (all piles) | Reference (same piles) | Within (all / same) | Difference |",
+             "|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---|---:|"]
     for r in rows:
         cells = [r["configuration"], str(r["piles"])]
         for name in ("success", "cleared"):
             cells += [f"{r[f'{name}_pct']:.1f}",
                       f"{r[f'{name}_reference_pct']:.1f} ({r[f'{name}_reference_ci95']})",
                       f"{r[f'{name}_reference_same_piles_pct']:.1f} ({r[f'{name}_reference_same_piles_ci95']})",
-                      "/".join("yes" if r[f"{name}_inside_{k}"] else "**no**" for k in ("all", "same"))]
+                      "/".join("yes" if r[f"{name}_inside_{k}"] else "**no**" for k in ("all", "same")),
+                      f"{r[f'{name}_difference_pct']:+.1f} ({r[f'{name}_difference_ci95']})"]
         lines.append("| " + " | ".join(cells) + " |")
     path = Path(out_dir) / "agreement.md"
     path.write_text("\n".join(lines) + "\n")
