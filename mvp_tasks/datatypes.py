@@ -23,6 +23,9 @@ class GraspReason(StrEnum):
     COLLISION = "collision"
     UNREACHABLE = "unreachable"
     TIMEOUT = "timeout"
+    #: the object stayed on the fingers after they opened over the drop bin: not delivered, though
+    #: the drop bin counts it while the hand holds it there
+    STUCK = "stuck"
 
 
 #: The values of :class:`GraspReason`.

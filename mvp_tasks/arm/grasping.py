@@ -164,6 +164,10 @@ class Grasping:
             if env.count_objects_in_drop_bin() > in_drop_bin and self._object_resting(held):
                 break
             self._hold(5)
+        on_fingers = self._contacts()
+        if held in on_fingers.left_objects | on_fingers.right_objects:  # a ring round a finger, say
+            return self._outcome("stuck", closed_s, "it stayed on the fingers after they opened", phase="release",
+                                 object_index=held, **closed)
         reason = "success" if env.count_objects_in_drop_bin() > in_drop_bin else "dropped"
         detail = "" if reason == "success" else (
             "the drop bin did not gain it: " + ("it left the drop bin after the release" if still_held

@@ -138,7 +138,7 @@ def test_contact_monitor_sorts_fixtures_objects_and_fingers():
 
 def test_outcomes_validate_their_reason_and_derive_success():
     assert GraspOutcome("success", 5.0).success and not GraspOutcome("dropped", 5.0).success
-    assert set(GRASP_REASONS) == {"success", "dropped", "missed", "collision", "unreachable", "timeout"}
+    assert set(GRASP_REASONS) == {"success", "dropped", "missed", "collision", "unreachable", "timeout", "stuck"}
     with pytest.raises(ValueError, match="reason"):
         GraspOutcome("exploded", 1.0)
     assert not FollowResult(False, "joint_limit", np.zeros(3)) and FollowResult(True, "ok", np.zeros(3))
