@@ -59,11 +59,16 @@ class JointMotion:
         with ``max_tcp_speed_mps``, slowed down uniformly until the TCP moves no faster than that."""
         timed = time_joint_path(waypoints, self.velocity_limits_radps, self.acceleration_limits_radps2,
                                 self._sim_dt)
-        if max_tcp_speed_mps is not None and len(timed) > 1:
+        slow_down = 1.0
+        for _ in range(4):  # the speeds scale with 1 / slow_down, up to the resampling at the physics rate
+            if max_tcp_speed_mps is None or len(timed) < 2:
+                break
             peak = self.peak_tcp_speed_mps(timed)
-            if peak > max_tcp_speed_mps:
-                timed = time_joint_path(waypoints, self.velocity_limits_radps, self.acceleration_limits_radps2,
-                                        self._sim_dt, slow_down=peak / max_tcp_speed_mps * (1.0 + 1e-6))
+            if peak <= max_tcp_speed_mps * (1.0 + 1e-4):
+                break
+            slow_down *= peak / max_tcp_speed_mps * (1.0 + 1e-6)
+            timed = time_joint_path(waypoints, self.velocity_limits_radps, self.acceleration_limits_radps2,
+                                    self._sim_dt, slow_down=slow_down)
         if phase is not None:
             self.timed_paths[phase] = timed
         return timed
