@@ -123,8 +123,10 @@ class ResumableRun:
 
     def add_attempt(self, record: dict) -> bool:
         """Write ``record`` unless a previous run recorded it (then check the replay); True if written."""
-        recorded = self._recorded.setdefault(
-            record["pile"], [r for r in self.attempts.records if r["pile"] == record["pile"]])
+        pile = record["pile"]
+        if pile not in self._recorded:  # what a previous run left of this pile, read once
+            self._recorded[pile] = [r for r in self.attempts.records if r["pile"] == pile]
+        recorded = self._recorded[pile]
         if record["attempt"] < len(recorded):
             check_replay(recorded[record["attempt"]], record)
             return False
