@@ -89,18 +89,18 @@ class GridMap(GraspSelection):
             raise TypeError(f"GridMap.spec must be a GridSpec, got {type(spec).__name__}")
         self.spec = spec
         n = spec.cells
-        self.edge_cells = check_int("GridMap.edge_cells", edge_cells, 0)
+        self.edge_cells = check_int("map.edge_cells", edge_cells, 0)
         if 2 * self.edge_cells >= n:
             raise ValueError(
-                f"GridMap.edge_cells must leave cells to pick from: need 2 * edge_cells < {n}, "
+                f"map.edge_cells must leave cells to pick from: need 2 * edge_cells < {n}, "
                 f"got edge_cells={edge_cells!r}"
             )
-        self.failure_sigma_m = check_positive("GridMap.failure_sigma_m", failure_sigma_m)
-        self.failure_decay = check_fraction("GridMap.failure_decay", failure_decay, low_open=False)
-        self.failure_gain = check_nonnegative("GridMap.failure_gain", failure_gain)
-        self.selection = check_choice("GridMap.selection", selection, SELECTIONS)
-        self.min_observations = check_int("GridMap.min_observations", min_observations, 1)
-        self.min_width_m = check_nonnegative("GridMap.min_width_m", min_width_m)
+        self.failure_sigma_m = check_positive("map.failure_sigma_m", failure_sigma_m)
+        self.failure_decay = check_fraction("map.failure_decay", failure_decay, low_open=False)
+        self.failure_gain = check_nonnegative("map.failure_gain", failure_gain)
+        self.selection = check_choice("map.selection", selection, SELECTIONS)
+        self.min_observations = check_int("map.min_observations", min_observations, 1)
+        self.min_width_m = check_nonnegative("map.min_width_m", min_width_m)
 
         nq, na = spec.quality_bins, spec.angle_bins
         # Observed counts only (the prior is added when read). One extra "trash" cell at flat
