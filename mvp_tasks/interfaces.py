@@ -205,6 +205,10 @@ class PickBins(Protocol):
         """Objects delivered: inside the drop bin."""
         ...
 
+    def object_fates(self) -> dict[str, str]:
+        """Where each object of the pile is now (``fates.Fate``), by name."""
+        ...
+
 
 @runtime_checkable
 class WristCamera(Protocol):

@@ -12,7 +12,8 @@ An attempt is three steps:
 A pile ends when the bin is empty, after ``max_attempts`` attempts or
 ``max_consecutive_failures`` failures in a row (the paper: until the bin is empty); without
 ``attempt_unexecutable``, also when nothing is left that the hand can execute (``NO_GRASP``,
-this project's early end). Every attempt is written as it happens; a run into a folder that holds results
+this project's early end). Each attempt records the objects it delivered and those it knocked out
+of both bins, each pile where every object ended (``fates``). Every attempt is written as it happens; a run into a folder that holds results
 resumes it (``results.ResumableRun``).
 """
 
@@ -43,6 +44,7 @@ from mvp_tasks.experiment.records import (
 )
 from mvp_tasks.experiment.results import ResumableRun
 from mvp_tasks.experiment.settings import ExperimentSettings
+from mvp_tasks.fates import fate_changes, fate_counts
 from mvp_tasks.interfaces import (
     GraspMap,
     GraspPredictor,
@@ -158,6 +160,7 @@ def execute(world: PickWorld, choice: ExecutableChoice) -> tuple[GraspOutcome, E
 def run_attempt(world: PickWorld, settings: ExperimentSettings, key: AttemptKey, video=None) -> AttemptRecord:
     """One attempt: reach, choose, execute; its record."""
     wall_start = time.perf_counter()
+    fates_before = world.bins.object_fates()
     path = reach(world, settings, video)
     choice, not_executed = choose(world, settings)
     if not_executed is not None:
@@ -174,7 +177,8 @@ def run_attempt(world: PickWorld, settings: ExperimentSettings, key: AttemptKey,
                                judgement, execution)
     if video is not None:
         video.add(world.env, None)
-    return replace(record, wall_time_s=time.perf_counter() - wall_start)
+    delivered, escaped = fate_changes(fates_before, world.bins.object_fates())
+    return replace(record, delivered=tuple(delivered), escaped=escaped, wall_time_s=time.perf_counter() - wall_start)
 
 
 def _object_name(world: PickWorld, index: int | None) -> str | None:
@@ -214,8 +218,10 @@ def run_pile(world: PickWorld, settings: ExperimentSettings, pile: int, add_atte
     finally:
         if video is not None:
             video.close()
+    fates = bins.object_fates()
     return {"pile": pile, "pile_seed": seed, "objects": objects, "attempts": attempt, "end": str(end),
-            "objects_left": bins.count_objects_in_bin(), "picked": bins.count_objects_in_drop_bin()}
+            "objects_left": bins.count_objects_in_bin(), "picked": bins.count_objects_in_drop_bin(),
+            "fate_counts": fate_counts(fates), "fates": fates}
 
 
 def _pile_video(settings: ExperimentSettings, video_dir: Path | None, pile: int):

@@ -112,7 +112,9 @@ class AttemptRecord:
     """One attempt, as ``results.jsonl`` holds it. ``sim_time_s``: from the start of the reach
     until the gripper closed (the paper's time per pick); ``grasp``: the executed grasp's centre,
     angle and width (None when nothing was executed); ``judgement`` and ``execution``: None where
-    they do not apply (no ground truth; nothing executed)."""
+    they do not apply (no ground truth; nothing executed); ``delivered``: the objects the drop bin
+    gained during the attempt, and ``escaped``: those that were in a bin before it and are out of
+    both after it, with where they are (``fates.Fate``)."""
 
     key: AttemptKey
     reach: Reach
@@ -126,6 +128,8 @@ class AttemptRecord:
     detail: str
     judgement: Judgement | None = None
     execution: Execution | None = None
+    delivered: tuple[str, ...] = ()
+    escaped: dict[str, str] = field(default_factory=dict)
     wall_time_s: float = field(default=0.0, compare=False)
 
     def __post_init__(self) -> None:
@@ -148,7 +152,7 @@ class AttemptRecord:
             executed = vars(self.execution).copy()
             held = executed.pop("held_object")
             out.update(executed, detail=self.detail, held_object=held)
-        out["wall_time_s"] = self.wall_time_s
+        out.update(delivered=list(self.delivered), escaped=dict(self.escaped), wall_time_s=self.wall_time_s)
         return out
 
 

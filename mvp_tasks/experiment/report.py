@@ -27,6 +27,7 @@ from mvp_tasks.experiment.statistics import (
     success_rate,
     time_slope,
 )
+from mvp_tasks.fates import OUT_OF_BOTH
 
 
 @dataclass
@@ -147,13 +148,11 @@ def _fmt(value: float) -> str:
 
 
 def objects_cleared_pct(run: Run) -> float:
-    """Objects delivered to the drop bin (successful attempts) in percent of the objects the
-    finished piles started with. (The drop bin's own count at a pile's end, ``picked`` in
-    piles.jsonl, misses objects stacked above its count height or bounced out afterwards.)"""
-    finished = {p["pile"]: p["objects"] for p in run.piles}
-    objects = sum(finished.values())
-    delivered = sum(bool(r["success"]) for r in run.records if r["pile"] in finished)
-    return 100.0 * delivered / objects if objects else float("nan")
+    """Objects delivered to the drop bin (``statistics.cleared_counts``) in percent of the objects
+    the finished piles started with."""
+    counts = cleared_counts(run.records, run.piles).values()
+    objects = sum(n for _, n in counts)
+    return 100.0 * sum(k for k, _ in counts) / objects if objects else float("nan")
 
 
 def table_rows(runs: list[Run]) -> list[dict]:
@@ -178,6 +177,41 @@ def table_rows(runs: list[Run]) -> list[dict]:
             NO_GRASP: s[NO_GRASP],
         })
     return rows
+
+
+FATE_COLUMNS = ("configuration", "piles", "objects", "successes", "delivered", "in_bin", "out_of_both",
+                *(str(f) for f in OUT_OF_BOTH))
+
+
+def fate_rows(runs: list[Run]) -> list[dict]:
+    """Per row, where the objects of its finished piles ended (``fates``): delivered, in the pick
+    bin, out of both, and where those are (None for a row whose piles were recorded before fates
+    were: their piles hold only the two bins' counts), beside the successful attempts."""
+    rows = []
+    for run in runs:
+        finished = {p["pile"] for p in run.piles}
+        objects = sum(p["objects"] for p in run.piles)
+        delivered = sum(p["fate_counts"]["delivered"] if "fate_counts" in p else p["picked"] for p in run.piles)
+        in_bin = sum(p["objects_left"] for p in run.piles)
+        row = {"configuration": run.label, "piles": len(run.piles), "objects": objects,
+               "successes": sum(bool(r["success"]) for r in run.records if r["pile"] in finished),
+               "delivered": delivered, "in_bin": in_bin, "out_of_both": objects - delivered - in_bin}
+        known = bool(run.piles) and all("fate_counts" in p for p in run.piles)
+        row.update({str(f): sum(p["fate_counts"][f] for p in run.piles) if known else None for f in OUT_OF_BOTH})
+        rows.append(row)
+    return rows
+
+
+def _fate_lines(runs: list[Run]) -> list[str]:
+    lines = ["", "**Where the objects ended** (the finished piles' objects at their end: delivered to the drop "
+             "bin, still in the pick bin, or out of both, and where; successes: attempts that delivered):", "",
+             "| Configuration | Piles | Objects | Successes | Delivered | In the pick bin | Out of both | "
+             + " | ".join(str(f).replace("_", " ") for f in OUT_OF_BOTH) + " |",
+             "|---|" + "---:|" * (6 + len(OUT_OF_BOTH))]
+    for r in fate_rows(runs):
+        cells = [r[k] for k in FATE_COLUMNS[1:]]
+        lines.append(f"| {r['configuration']} | " + " | ".join("-" if c is None else str(c) for c in cells) + " |")
+    return lines
 
 
 def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
@@ -237,6 +271,8 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
                                         "aimed_at_floor_pct")]
         cells += [str(d["judged"]), _fmt(d["grasp_valid_pct"]), _fmt(d["valid_but_failed_pct"])]
         lines.append(f"| {r['configuration']} | " + " | ".join(cells) + " |")
+    lines += _fate_lines(runs)
+    _write_csv(out_dir / "fates.csv", FATE_COLUMNS, fate_rows(runs))
     md_path.write_text("\n".join(lines) + "\n")
     return md_path, csv_path
 

@@ -90,12 +90,13 @@ def paired_difference(records_a: list[dict], records_b: list[dict], samples: int
 
 
 def cleared_counts(records: list[dict], piles: list[dict]) -> dict[int, tuple[int, int]]:
-    """Per finished pile (a ``piles.jsonl`` entry): (objects delivered, objects it started with)."""
+    """Per finished pile (a ``piles.jsonl`` entry): (objects delivered, objects it started with).
+    Delivered: in the drop bin at the pile's end (its ``fate_counts``); for piles recorded before
+    fates were, the successful attempts."""
     started = {int(p["pile"]): int(p["objects"]) for p in piles}
-    delivered = dict.fromkeys(started, 0)
-    for r in records:
-        if int(r["pile"]) in started and r["success"]:
-            delivered[int(r["pile"])] += 1
+    delivered = {int(p["pile"]): int(p["fate_counts"]["delivered"]) for p in piles if "fate_counts" in p}
+    for pile in set(started) - set(delivered):
+        delivered[pile] = sum(bool(r["success"]) for r in records if int(r["pile"]) == pile)
     return {pile: (delivered[pile], n) for pile, n in sorted(started.items()) if n > 0}
 
 

@@ -12,6 +12,7 @@ from mani_skill.utils.registration import register_env
 from mani_skill.utils.structs.pose import Pose
 from mani_skill.utils.structs.types import SceneConfig, SimConfig
 
+from mvp_tasks.fates import BinFootprint, Fate, classify_fates
 from mvp_tasks.objects.model import ObjectModel
 from mvp_tasks.objects.procedural import ProceduralObjectSet
 from mvp_tasks.sensors.camera import WristFrame
@@ -78,6 +79,7 @@ class ClutterBinEnv(PileSettling, BaseEnv):
         self.objects: list = []
         self.object_models: list[ObjectModel] = []
         self.pile_report: PileReport | None = None
+        self._robot_link_names: frozenset[str] | None = None
         kwargs.setdefault("obs_mode", "none")
         kwargs.setdefault("reward_mode", "none")
         kwargs.setdefault("sim_backend", "physx_cpu")
@@ -196,14 +198,21 @@ class ClutterBinEnv(PileSettling, BaseEnv):
         for _ in range(n):
             self.scene.step()
 
-    def _in_bin_mask(self, center_xy=(0.0, 0.0), inner_m: float | None = None,
-                     positions: np.ndarray | None = None) -> np.ndarray:
+    @property
+    def pick_bin(self) -> BinFootprint:
+        """The pick bin's inside and walls."""
+        return BinFootprint((0.0, 0.0), self.BIN_INNER_M, self.BIN_WALL_THICKNESS_M, self.BIN_WALL_HEIGHT_M)
+
+    @property
+    def drop_bin(self) -> BinFootprint:
+        """The drop bin's inside and walls."""
+        return BinFootprint(self.DROP_BIN_CENTER_XY, self.DROP_BIN_INNER_M, self.BIN_WALL_THICKNESS_M,
+                            self.BIN_WALL_HEIGHT_M)
+
+    def _in_bin_mask(self, positions: np.ndarray | None = None) -> np.ndarray:
+        """(N,) bool: the objects inside the pick bin."""
         p = self._positions() if positions is None else positions
-        if len(p) == 0:
-            return np.zeros(0, bool)
-        half = (inner_m or self.BIN_INNER_M) / 2
-        inside_xy = np.all(np.abs(p[:, :2] - np.asarray(center_xy)) <= half, axis=1)
-        return inside_xy & (p[:, 2] > -0.005) & (p[:, 2] < self.BIN_WALL_HEIGHT_M + 0.1)
+        return self.pick_bin.holds(p) if len(p) else np.zeros(0, bool)
 
     @property
     def sim_time_s(self) -> float:
@@ -221,7 +230,8 @@ class ClutterBinEnv(PileSettling, BaseEnv):
 
     def count_objects_in_drop_bin(self) -> int:
         """Objects inside the drop bin: the simulation's scales."""
-        return int(self._in_bin_mask(self.DROP_BIN_CENTER_XY, self.DROP_BIN_INNER_M).sum())
+        p = self._positions()
+        return int(self.drop_bin.holds(p).sum()) if len(p) else 0
 
     @property
     def object_count(self) -> int:
@@ -231,6 +241,27 @@ class ClutterBinEnv(PileSettling, BaseEnv):
     def object_name(self, index: int) -> str:
         """The name of object ``index`` of the pile (its kind and number)."""
         return self.objects[index].name
+
+    def objects_on_robot(self) -> frozenset[int]:
+        """The indices of the objects a robot link touches now."""
+        if self._robot_link_names is None:
+            self._robot_link_names = frozenset(link.entity.name for link in self.agent.robot._objs[0].get_links())
+        objects = {actor._objs[0].name: i for i, actor in enumerate(self.objects)}
+        touching = set()
+        for contact in self.scene.px.get_contacts():
+            a, b = (body.entity.name for body in contact.bodies)
+            if a in self._robot_link_names and b in objects:
+                touching.add(objects[b])
+            elif b in self._robot_link_names and a in objects:
+                touching.add(objects[a])
+        return frozenset(touching)
+
+    def object_fates(self) -> dict[str, str]:
+        """Where each object of the pile is now (``fates.Fate``), by name; objects removed while the
+        pile settled are left out."""
+        fates = classify_fates(self._positions(), self.objects_on_robot(), self.pick_bin, self.drop_bin,
+                               park_x_m=self.PARK_XYZ[0] - 0.5)
+        return {self.object_name(i): str(f) for i, f in enumerate(fates) if f is not Fate.REMOVED}
 
     def read_wrist_frame(self) -> WristFrame:
         """The wrist camera's depth frame now (``tasks.wrist_camera.read_wrist_frame``)."""

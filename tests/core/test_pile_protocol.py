@@ -18,21 +18,29 @@ class Env:
 
 
 class Bins:
-    """A pile of ``objects``; each success removes one."""
+    """A pile of ``objects``, each with its fate; each success delivers the first one in the bin."""
 
     BIN_INNER_M = 0.30
 
     def __init__(self, objects: int):
-        self.left, self.object_count, self.delivered = objects, objects, 0
+        self.object_count = objects
+        self.fates = {f"object_{i}": "in_bin" for i in range(objects)}
 
     def object_name(self, index: int) -> str:
         return f"object_{index}"
 
     def count_objects_in_bin(self) -> int:
-        return self.left
+        return sum(f == "in_bin" for f in self.fates.values())
 
     def count_objects_in_drop_bin(self) -> int:
-        return self.delivered
+        return sum(f == "delivered" for f in self.fates.values())
+
+    def object_fates(self) -> dict[str, str]:
+        return dict(self.fates)
+
+    def move(self, fate: str, count: int = 1) -> None:
+        for name in [n for n, f in self.fates.items() if f == "in_bin"][:count]:
+            self.fates[name] = fate
 
 
 class Arm:
@@ -41,9 +49,10 @@ class Arm:
 
     speed_mps, control_period_s, camera_xyz, sim_time_s = 0.1, 0.1, np.array([0.0, 0.0, 0.5]), 1.0
 
-    def __init__(self, bins: Bins, executable: bool, has_cell: bool = True, successes: int = 0):
+    def __init__(self, bins: Bins, executable: bool, has_cell: bool = True, successes: int = 0,
+                 side_effect: tuple[str, int] | None = None):
         self.bins, self.executable, self.has_cell, self.successes = bins, executable, has_cell, successes
-        self.executed = 0
+        self.executed, self.side_effect = 0, side_effect  # the first grasp also moves (fate, count) objects
 
     def reseed(self, seed): pass
     def move_to_start(self): pass
@@ -58,10 +67,11 @@ class Arm:
 
     def execute(self, choice):
         self.executed += 1
+        if self.side_effect is not None and self.executed == 1:
+            self.bins.move(*self.side_effect)
         if choice.executable and self.successes > 0:
             self.successes -= 1
-            self.bins.left -= 1
-            self.bins.delivered += 1
+            self.bins.move("delivered")
             return GraspOutcome("success", 2.0, object_index=0)
         return GraspOutcome("missed", 2.0)
 
@@ -128,3 +138,18 @@ def test_a_pile_runs_until_the_bin_is_empty_or_the_failures_end_it(objects, succ
 def test_max_attempts_caps_a_pile():
     summary, _, _ = _pile({"executable": False}, max_attempts=3)
     assert summary["end"] == PileEnd.MAX_ATTEMPTS and summary["attempts"] == 3
+
+
+def test_every_object_is_accounted_for_and_each_attempt_says_what_it_moved():
+    summary, records, _ = _pile({"executable": True, "successes": 2, "side_effect": ("floor", 1)}, objects=4)
+    assert records[0]["delivered"] == ["object_1"] and records[0]["escaped"] == {"object_0": "floor"}
+    assert records[1]["delivered"] == ["object_2"] and records[1]["escaped"] == {}
+    counts = summary["fate_counts"]
+    assert sum(counts.values()) == summary["objects"] == 4
+    assert counts["delivered"] == 2 == summary["picked"] and counts["floor"] == 1 and counts["in_bin"] == 1
+    assert summary["fates"]["object_0"] == "floor"
+
+
+def test_an_attempt_that_delivers_two_objects_says_so():
+    _, records, _ = _pile({"executable": True, "successes": 1, "side_effect": ("delivered", 1)}, objects=3)
+    assert records[0]["success"] and records[0]["delivered"] == ["object_0", "object_1"]

@@ -12,7 +12,7 @@ def _run(path, piles, key=None, label=""):
     records = [{"pile": p, "attempt": a, "success": a == 0, "sim_time_s": 3.0 + a, "viewpoints": 1,
                 "objects_in_bin": 2 - a, "reason": "success" if a == 0 else "missed"} for p in piles for a in (0, 1)]
     return Run(Path(path), key or RowKey.single_view(), {"_target_": "SingleViewPolicy"}, records,
-               [{"pile": p, "objects": 2, "picked": 1} for p in piles], label)
+               [{"pile": p, "objects": 2, "picked": 1, "objects_left": 1} for p in piles], label)
 
 
 def _config(start, piles, **extra):
@@ -217,3 +217,21 @@ def test_table2_puts_the_papers_figures_beside_each_row(tmp_path):
     assert "| MVP, gamma = 0.2 | 50.0 | 79 | 3.50 | 9.2 |" in text and "| 308 |" in text
     assert "| Single viewpoint, grid map | 50.0 | - |" in text  # this project's row: none in the paper
     assert len(PAPER_TABLE_II) == 13 and PAPER_TABLE_II[RowKey.single_view()].mpph == 281
+
+
+def test_objects_cleared_counts_what_the_drop_bin_holds_once_piles_record_fates():
+    from mvp_tasks.experiment.report import fate_rows, objects_cleared_pct
+    from mvp_tasks.fates import PILE_FATES
+
+    run = _run("/o/sv", [0])  # one successful attempt of two
+    assert objects_cleared_pct(run) == 50.0
+    (old,) = fate_rows([run])
+    assert (old["delivered"], old["in_bin"], old["out_of_both"], old["floor"]) == (1, 1, 0, None)
+    counts = dict.fromkeys(PILE_FATES, 0) | {"delivered": 2}  # that attempt delivered both objects
+    run.piles[0].update(fate_counts=counts, objects_left=0)
+    assert objects_cleared_pct(run) == 100.0
+    (row,) = fate_rows([run])
+    assert (row["successes"], row["delivered"], row["out_of_both"], row["floor"]) == (1, 2, 0, 0)
+    run.piles[0]["fate_counts"] = counts | {"delivered": 1, "floor": 1}  # one knocked out
+    (row,) = fate_rows([run])
+    assert (row["delivered"], row["out_of_both"], row["floor"]) == (1, 1, 1)

@@ -11,7 +11,8 @@ skipped, not failed.
 
 A set may name config ``overrides`` it was written with: a set that could not be rewritten after
 a change of the defaults (no machine of its kind at hand) keeps the options that restore the
-defaults it was written under, and still checks that nothing else moved. A change that moves a
+defaults it was written under, and still checks that nothing else moved; a set written before a
+record field existed compares the fields it holds. A change that moves a
 number on purpose rewrites the matching set, and says so in its commit:
 ``MVP_WRITE_GOLDEN=1 python -m pytest tests/sim/test_golden.py`` (it keeps the set's overrides,
 and writes ``tests/golden/<precision>-<capability>/`` when no set matches).
@@ -83,5 +84,6 @@ def test_a_seeded_pile_gives_the_committed_records(tmp_path, controller):
     records = _records(tmp_path, controller, golden.get("overrides", []))
     assert len(records) == len(golden["records"])
     for got, expected in zip(records, golden["records"]):
+        got = {k: got.get(k) for k in expected}  # a set written before a field existed checks the ones it has
         assert got == expected, f"attempt {expected['attempt']}: " + ", ".join(
             k for k in expected if got.get(k) != expected[k])

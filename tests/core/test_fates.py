@@ -1,0 +1,55 @@
+"""The fate vocabulary and its classifier, from object centres alone."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mvp_tasks.fates import (
+    PILE_FATES,
+    BinFootprint,
+    Fate,
+    classify_fates,
+    fate_changes,
+    fate_counts,
+)
+
+PICK = BinFootprint((0.0, 0.0), 0.30, 0.01, 0.05)
+DROP = BinFootprint((0.0, 0.42), 0.24, 0.01, 0.05)
+
+
+def test_each_place_gets_its_fate_in_the_documented_order():
+    positions = np.array([
+        [0.0, 0.0, 0.02],     # in the pick bin
+        [0.0, 0.42, 0.02],    # in the drop bin
+        [0.0, 0.0, 0.30],     # above the pick bin, touching the robot
+        [0.158, 0.0, 0.06],   # on the pick bin's +x wall
+        [0.0, 0.295, 0.06],   # on the drop bin's -y wall (the pick bin's rim ends at y = 0.18)
+        [0.40, -0.40, 0.02],  # on the floor
+        [0.40, -0.40, 0.30],  # in the air
+        [3.0, 3.0, -0.2],     # parked
+        [0.0, 0.0, 0.2],      # over 10 cm above the pick bin's walls: in the air
+    ])
+    fates = classify_fates(positions, on_robot={2, 7}, pick_bin=PICK, drop_bin=DROP, park_x_m=2.5)
+    assert fates == [Fate.IN_BIN, Fate.DELIVERED, Fate.ON_ROBOT, Fate.PICK_BIN_WALL, Fate.DROP_BIN_WALL,
+                     Fate.FLOOR, Fate.ELSEWHERE, Fate.REMOVED, Fate.ELSEWHERE]
+
+
+def test_the_inside_is_the_inner_square_up_to_ten_centimetres_above_the_walls():
+    edge = np.array([[0.15, 0.15, 0.0], [0.1501, 0.0, 0.02], [0.0, 0.0, 0.1499], [0.0, 0.0, -0.006]])
+    assert PICK.holds(edge).tolist() == [True, False, True, False]
+    assert PICK.over_walls(np.array([[0.18, 0.0, 0.0], [0.1801, 0.0, 0.0], [0.17, 0.0, 0.16]])).tolist() == [
+        True, False, False]
+
+
+def test_counts_cover_every_pile_fate_and_reject_others():
+    counts = fate_counts({"a": "in_bin", "b": "floor", "c": "floor"})
+    assert list(counts) == list(PILE_FATES) and counts["floor"] == 2 and sum(counts.values()) == 3
+    with pytest.raises(ValueError, match="removed"):
+        fate_counts({"a": "removed"})
+
+
+def test_changes_name_new_deliveries_and_objects_that_left_both_bins():
+    before = {"a": "in_bin", "b": "in_bin", "c": "delivered", "d": "floor", "e": "on_robot"}
+    after = {"a": "delivered", "b": "on_robot", "c": "drop_bin_wall", "d": "floor", "e": "delivered"}
+    assert fate_changes(before, after) == (["a", "e"], {"b": "on_robot", "c": "drop_bin_wall"})
