@@ -3,13 +3,16 @@ row by its config (``RowKey``), with its success per grasp and objects cleared b
 reference row's pile-bootstrap 95 % intervals: over all the reference's piles, and over the
 piles the rerun ran. A rerun on another kind of CPU, or at another precision, runs other piles
 in effect (a pile diverges at the first grasp any rounding moves), so agreement means falling
-inside those intervals, not equality.
+inside those intervals, not equality. And how the camera moved in each row, beside the
+reference's on the same piles and the paper's viewpoints.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from mvp_tasks.experiment.metrics import reach_statistics, summarize
+from mvp_tasks.experiment.paper import PAPER_TABLE_II
 from mvp_tasks.experiment.report import Run
 from mvp_tasks.experiment.statistics import (
     Estimate,
@@ -62,6 +65,45 @@ def agreement_rows(runs: list[Run], reference: list[Run]) -> list[dict]:
     return rows
 
 
+def camera_rows(runs: list[Run], reference: list[Run]) -> list[dict]:
+    """One row per run that the reference also has: mean viewpoints and the shares of camera
+    positions on the workspace's edge and of steps descending at the cap (``metrics.reach_statistics``),
+    the reference's on the piles the run ran beside them, and the paper's viewpoints."""
+    by_key = {run.key: run for run in reference}
+    rows = []
+    for run in runs:
+        ref = by_key.get(run.key)
+        if ref is None:
+            continue
+        piles = {int(p["pile"]) for p in run.piles}
+        before = [r for r in ref.records if int(r["pile"]) in piles]
+        paper = PAPER_TABLE_II.get(run.key)
+        row = {"configuration": run.label, "piles": len(piles),
+               "paper_viewpoints": float("nan") if paper is None else paper.viewpoints}
+        for prefix, records in (("reference_", before), ("", run.records)):
+            moved = reach_statistics(records)
+            row.update({f"{prefix}viewpoints": summarize(records)["mean_viewpoints"],
+                        f"{prefix}edge_pct": 100 * moved["edge_share"], f"{prefix}capped_pct": 100 * moved["capped_share"]})
+        rows.append(row)
+    return rows
+
+
+def _camera_lines(runs: list[Run], reference: list[Run]) -> list[str]:
+    lines = ["", "## How the camera moved", "",
+             "Mean viewpoints per executed attempt, the share of camera positions on the workspace's edge and of "
+             "reach steps descending at the cap (`metrics.reach_statistics`): the reference's on the same piles, "
+             "then this run's; the paper's viewpoints (Table II).", "",
+             "| Configuration | Piles | Viewpoints, paper | Viewpoints, reference | Viewpoints | On the edge, reference (%) "
+             "| On the edge (%) | Capped descent, reference (%) | Capped descent (%) |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in camera_rows(runs, reference):
+        paper = "-" if r["paper_viewpoints"] != r["paper_viewpoints"] else f"{r['paper_viewpoints']:.0f}"
+        lines.append(f"| {r['configuration']} | {r['piles']} | {paper} | {r['reference_viewpoints']:.1f} | "
+                     f"{r['viewpoints']:.1f} | {r['reference_edge_pct']:.1f} | {r['edge_pct']:.1f} | "
+                     f"{r['reference_capped_pct']:.0f} | {r['capped_pct']:.0f} |")
+    return lines
+
+
 def write_agreement(runs: list[Run], reference: list[Run], reference_name: str, out_dir: Path) -> Path:
     """``agreement.md`` in ``out_dir``; raises ValueError when no row is in both."""
     rows = agreement_rows(runs, reference)
@@ -84,6 +126,7 @@ def write_agreement(runs: list[Run], reference: list[Run], reference_name: str, 
                       "/".join("yes" if r[f"{name}_inside_{k}"] else "**no**" for k in ("all", "same")),
                       f"{r[f'{name}_difference_pct']:+.1f} ({r[f'{name}_difference_ci95']})"]
         lines.append("| " + " | ".join(cells) + " |")
+    lines += _camera_lines(runs, reference)
     path = Path(out_dir) / "agreement.md"
     path.write_text("\n".join(lines) + "\n")
     return path

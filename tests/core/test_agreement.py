@@ -39,3 +39,21 @@ def test_no_common_row_is_an_error(tmp_path):
         write_agreement([_run(RowKey.mvp(0.7), [[True]])], [_run(RowKey.mvp(0.2), [[True]])], "ref", tmp_path)
     path = write_agreement([_run(RowKey.mvp(0.2), [[True]])], [_run(RowKey.mvp(0.2), [[True]])], "ref", tmp_path)
     assert "| MVP, gamma = 0.2 | 1 | 100.0 |" in path.read_text()
+
+
+def test_the_camera_table_sets_each_row_beside_the_reference_on_the_same_piles():
+    from mvp_tasks.experiment.agreement import camera_rows
+
+    def with_paths(run, paths):  # one trajectory per attempt, in order
+        for record, path in zip(run.records, paths):
+            record["trajectory"], record["viewpoints"] = path, len(path)
+        return run
+
+    edge, middle = [[0.0, 0.0, 0.5], [0.149, 0.0, 0.45]], [[0.0, 0.0, 0.5], [0.0, 0.0, 0.45], [0.0, 0.0, 0.4]]
+    reference = with_paths(_run(RowKey.mvp(0.2), [[True], [True], [True]]), [edge, edge, middle])
+    rerun = with_paths(_run(RowKey.mvp(0.2), [[True], [True]]), [middle, middle])
+    (row,) = camera_rows([rerun], [reference])
+    assert row["piles"] == 2 and row["paper_viewpoints"] == 36
+    assert row["reference_viewpoints"] == 2.0 and row["viewpoints"] == 3.0  # the reference on piles 0-1 only
+    assert row["reference_edge_pct"] == 50.0 and row["edge_pct"] == 0.0
+    assert row["capped_pct"] == 0.0  # straight down is not the capped share
