@@ -1,6 +1,6 @@
 """Where each object of a pile is: in the pick bin, delivered to the drop bin, on the robot, or
-out of both bins (and where). numpy only, so the experiment and its reports share the vocabulary
-without the simulator.
+out of both bins (and where); and how an object left in the bin lies. numpy only, so the
+experiment and its reports share the vocabulary without the simulator.
 
 The task (``ClutterBinEnv.object_fates``) classifies its objects with :func:`classify_fates`; the
 pick loop records the fates after every attempt and at a pile's end (``experiment.pick_loop``).
@@ -8,6 +8,7 @@ pick loop records the fates after every attempt and at a pile's end (``experimen
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -113,3 +114,50 @@ def fate_changes(before: dict[str, str], after: dict[str, str]) -> tuple[list[st
     bins = (Fate.IN_BIN, Fate.DELIVERED)
     escaped = {n: str(f) for n, f in after.items() if f not in bins and before.get(n) in bins}
     return delivered, escaped
+
+
+class Lie(StrEnum):
+    """How an object left in the pick bin lies, the first that applies in this order."""
+
+    #: within ``wall_gap_m`` of two walls
+    CORNER = "corner"
+    #: within ``wall_gap_m`` of one wall
+    WALL = "wall"
+    #: another object rests on it
+    UNDER = "under"
+    #: its lowest point is off the floor: it rests or leans on another object
+    ON_ANOTHER = "on_another"
+    #: lower than ``flat_height_m`` (a top-down grasp has little to close on)
+    FLAT = "flat"
+    FREE = "free"
+
+
+LIES = tuple(lie.value for lie in Lie)
+
+
+def classify_lie(lo: np.ndarray, hi: np.ndarray, pick_bin: BinFootprint, beneath_another: bool,
+                 wall_gap_m: float = 0.01, flat_height_m: float = 0.02, floor_gap_m: float = 0.005) -> Lie:
+    """How an object whose world bounding box is ``lo``..``hi`` (3,) lies in ``pick_bin``
+    (:class:`Lie`); ``beneath_another``: another object rests on it."""
+    half, center = pick_bin.inner_m / 2, np.asarray(pick_bin.center_xy, dtype=np.float64)
+    walls = sum(bool(lo[a] - (center[a] - half) < wall_gap_m or (center[a] + half) - hi[a] < wall_gap_m)
+                for a in (0, 1))
+    if walls == 2:
+        return Lie.CORNER
+    if walls == 1:
+        return Lie.WALL
+    if beneath_another:
+        return Lie.UNDER
+    if lo[2] > floor_gap_m:
+        return Lie.ON_ANOTHER
+    if hi[2] - lo[2] < flat_height_m:
+        return Lie.FLAT
+    return Lie.FREE
+
+
+def object_kind(name: str) -> str:
+    """An object's kind from its name in the task (``obj02_household_cylinder_010`` -> ``cylinder``):
+    without the slot prefix, the category and the trailing number."""
+    kind = re.sub(r"^obj\d+_", "", name)
+    kind = re.sub(r"^(adversarial|household)_", "", kind)
+    return re.sub(r"_\d+$", "", kind) or name

@@ -209,6 +209,10 @@ class PickBins(Protocol):
         """Where each object of the pile is now (``fates.Fate``), by name."""
         ...
 
+    def object_lies(self) -> dict[str, str]:
+        """How each object in the pick bin lies now (``fates.Lie``), by name."""
+        ...
+
 
 @runtime_checkable
 class WristCamera(Protocol):

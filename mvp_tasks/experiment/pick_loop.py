@@ -13,7 +13,7 @@ A pile ends when the bin is empty, after ``max_attempts`` attempts or
 ``max_consecutive_failures`` failures in a row (the paper: until the bin is empty); without
 ``attempt_unexecutable``, also when nothing is left that the hand can execute (``NO_GRASP``,
 this project's early end). Each attempt records the objects it delivered and those it knocked out
-of both bins, each pile where every object ended (``fates``). Every attempt is written as it happens; a run into a folder that holds results
+of both bins, each pile where every object ended (``fates``) and how the ones left lie (``leftovers``). Every attempt is written as it happens; a run into a folder that holds results
 resumes it (``results.ResumableRun``).
 """
 
@@ -29,6 +29,7 @@ import numpy as np
 
 from mvp_tasks.datatypes import ExecutableChoice, GraspOutcome
 from mvp_tasks.experiment.judge import match_ground_truth, wall_margin_m
+from mvp_tasks.experiment.leftovers import left_in_bin
 from mvp_tasks.experiment.observation import to_world
 from mvp_tasks.experiment.records import (
     NO_GRASP,
@@ -221,7 +222,7 @@ def run_pile(world: PickWorld, settings: ExperimentSettings, pile: int, add_atte
     fates = bins.object_fates()
     return {"pile": pile, "pile_seed": seed, "objects": objects, "attempts": attempt, "end": str(end),
             "objects_left": bins.count_objects_in_bin(), "picked": bins.count_objects_in_drop_bin(),
-            "fate_counts": fate_counts(fates), "fates": fates}
+            "fate_counts": fate_counts(fates), "fates": fates, "left": left_in_bin(world, settings)}
 
 
 def _pile_video(settings: ExperimentSettings, video_dir: Path | None, pile: int):

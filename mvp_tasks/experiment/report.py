@@ -27,7 +27,7 @@ from mvp_tasks.experiment.statistics import (
     success_rate,
     time_slope,
 )
-from mvp_tasks.fates import OUT_OF_BOTH
+from mvp_tasks.fates import LIES, OUT_OF_BOTH
 
 
 @dataclass
@@ -214,6 +214,40 @@ def _fate_lines(runs: list[Run]) -> list[str]:
     return lines
 
 
+def left_rows(runs: list[Run]) -> list[dict]:
+    """Per row whose piles record what they left (``leftovers``): the objects left in the bin, how
+    many lie each way (``fates.Lie``), how many an executable candidate covered, and by kind."""
+    rows = []
+    for run in runs:
+        if not run.piles or not all("left" in p for p in run.piles):
+            continue
+        left = [o for p in run.piles for o in p["left"].values()]
+        kinds: dict[str, int] = {}
+        for o in left:
+            kinds[o["kind"]] = kinds.get(o["kind"], 0) + 1
+        rows.append({"configuration": run.label, "left": len(left),
+                     **{lie: sum(o["lies"] == lie for o in left) for lie in LIES},
+                     "covered": sum(bool(o["covered"]) for o in left),
+                     "kinds": dict(sorted(kinds.items(), key=lambda kv: (-kv[1], kv[0])))})
+    return rows
+
+
+def _left_lines(runs: list[Run]) -> list[str]:
+    rows = left_rows(runs)
+    if not rows:
+        return []
+    lines = ["", "**What is left in the pick bin** (objects at the piles' ends, by how they lie: within 1 cm of two "
+             "walls, of one, under another object, off the floor on another, under 2 cm tall, or free; covered: the "
+             "last reach's map held a candidate over it that the hand could execute):", "",
+             "| Configuration | Left | " + " | ".join(lie.replace("_", " ") for lie in LIES) + " | Covered | Kinds |",
+             "|---|---:|" + "---:|" * (len(LIES) + 1) + "---|"]
+    for r in rows:
+        kinds = ", ".join(f"{kind} {n}" for kind, n in r["kinds"].items()) or "-"
+        lines.append(f"| {r['configuration']} | {r['left']} | " + " | ".join(str(r[lie]) for lie in LIES)
+                     + f" | {r['covered']} | {kinds} |")
+    return lines
+
+
 def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
     """``table2.md`` and ``table2.csv`` in ``out_dir``."""
     out_dir = Path(out_dir)
@@ -271,7 +305,7 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
                                         "aimed_at_floor_pct")]
         cells += [str(d["judged"]), _fmt(d["grasp_valid_pct"]), _fmt(d["valid_but_failed_pct"])]
         lines.append(f"| {r['configuration']} | " + " | ".join(cells) + " |")
-    lines += _fate_lines(runs)
+    lines += _fate_lines(runs) + _left_lines(runs)
     _write_csv(out_dir / "fates.csv", FATE_COLUMNS, fate_rows(runs))
     md_path.write_text("\n".join(lines) + "\n")
     return md_path, csv_path

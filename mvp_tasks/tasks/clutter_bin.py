@@ -12,9 +12,10 @@ from mani_skill.utils.registration import register_env
 from mani_skill.utils.structs.pose import Pose
 from mani_skill.utils.structs.types import SceneConfig, SimConfig
 
-from mvp_tasks.fates import BinFootprint, Fate, classify_fates
+from mvp_tasks.fates import BinFootprint, Fate, classify_fates, classify_lie
 from mvp_tasks.objects.model import ObjectModel
 from mvp_tasks.objects.procedural import ProceduralObjectSet
+from mvp_tasks.perception.train.solids import pose_matrix
 from mvp_tasks.sensors.camera import WristFrame
 from mvp_tasks.sensors.depth import D435Depth, IdealDepth
 from mvp_tasks.tasks.robot import HOME_QPOS, PandaD435
@@ -242,11 +243,14 @@ class ClutterBinEnv(PileSettling, BaseEnv):
         """The name of object ``index`` of the pile (its kind and number)."""
         return self.objects[index].name
 
+    def _object_by_entity_name(self) -> dict[str, int]:
+        return {actor._objs[0].name: i for i, actor in enumerate(self.objects)}
+
     def objects_on_robot(self) -> frozenset[int]:
         """The indices of the objects a robot link touches now."""
         if self._robot_link_names is None:
             self._robot_link_names = frozenset(link.entity.name for link in self.agent.robot._objs[0].get_links())
-        objects = {actor._objs[0].name: i for i, actor in enumerate(self.objects)}
+        objects = self._object_by_entity_name()
         touching = set()
         for contact in self.scene.px.get_contacts():
             a, b = (body.entity.name for body in contact.bodies)
@@ -262,6 +266,24 @@ class ClutterBinEnv(PileSettling, BaseEnv):
         fates = classify_fates(self._positions(), self.objects_on_robot(), self.pick_bin, self.drop_bin,
                                park_x_m=self.PARK_XYZ[0] - 0.5)
         return {self.object_name(i): str(f) for i, f in enumerate(fates) if f is not Fate.REMOVED}
+
+    def object_lies(self) -> dict[str, str]:
+        """How each object in the pick bin lies now (``fates.Lie``), by name."""
+        poses, inside = self.object_poses().astype(np.float64), np.flatnonzero(self._in_bin_mask())
+        bounds = {}
+        for i in inside:
+            world = self.object_models[i].visual.vertices @ pose_matrix(poses[i])[:3, :3].T + poses[i, :3]
+            bounds[int(i)] = (world.min(axis=0), world.max(axis=0))
+        names = self._object_by_entity_name()
+        beneath = set()
+        for contact in self.scene.px.get_contacts():
+            a, b = (names.get(body.entity.name) for body in contact.bodies)
+            if a in bounds and b in bounds:
+                lower, upper = sorted((a, b), key=lambda k: bounds[k][0][2])
+                if bounds[upper][0][2] > bounds[lower][0][2] + 0.005:
+                    beneath.add(lower)
+        return {self.object_name(i): str(classify_lie(lo, hi, self.pick_bin, i in beneath))
+                for i, (lo, hi) in bounds.items()}
 
     def read_wrist_frame(self) -> WristFrame:
         """The wrist camera's depth frame now (``tasks.wrist_camera.read_wrist_frame``)."""

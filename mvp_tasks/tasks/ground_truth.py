@@ -94,9 +94,13 @@ class SceneGroundTruth:
     def object_under(self, xy) -> int | None:
         """The object whose top surface is the highest over world ``xy`` (index into ``env.objects``),
         or None where the floor (or nothing in the bin) is."""
+        return self.objects_under(np.asarray(xy, dtype=np.float64).reshape(1, 2))[0]
+
+    def objects_under(self, xy: np.ndarray) -> list[int | None]:
+        """:meth:`object_under` at each of the points ``xy`` (K, 2)."""
         state = self._current()
-        top, owner = surface_owner(state["solids"], np.asarray(xy, dtype=np.float64).reshape(1, 2))
-        return None if owner[0] < 0 or top[0] < _FLOOR_M else int(state["keep"][owner[0]])
+        top, owner = surface_owner(state["solids"], np.asarray(xy, dtype=np.float64).reshape(-1, 2))
+        return [None if o < 0 or t < _FLOOR_M else int(state["keep"][o]) for t, o in zip(top, owner)]
 
 
 def surface_owner(solids: list[Solid], xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -9,9 +9,12 @@ from mvp_tasks.fates import (
     PILE_FATES,
     BinFootprint,
     Fate,
+    Lie,
     classify_fates,
+    classify_lie,
     fate_changes,
     fate_counts,
+    object_kind,
 )
 
 PICK = BinFootprint((0.0, 0.0), 0.30, 0.01, 0.05)
@@ -53,3 +56,22 @@ def test_changes_name_new_deliveries_and_objects_that_left_both_bins():
     before = {"a": "in_bin", "b": "in_bin", "c": "delivered", "d": "floor", "e": "on_robot"}
     after = {"a": "delivered", "b": "on_robot", "c": "drop_bin_wall", "d": "floor", "e": "delivered"}
     assert fate_changes(before, after) == (["a", "e"], {"b": "on_robot", "c": "drop_bin_wall"})
+
+
+@pytest.mark.parametrize(("lo", "hi", "beneath", "lie"), [
+    ((0.10, 0.10, 0.0), (0.145, 0.145, 0.04), False, Lie.CORNER),      # 5 mm off the +x and +y walls
+    ((-0.149, 0.0, 0.0), (-0.10, 0.05, 0.04), True, Lie.WALL),         # a wall outranks what lies on it
+    ((0.0, 0.0, 0.0), (0.05, 0.05, 0.04), True, Lie.UNDER),
+    ((0.0, 0.0, 0.02), (0.05, 0.05, 0.06), False, Lie.ON_ANOTHER),
+    ((0.0, 0.0, 0.0), (0.05, 0.05, 0.015), False, Lie.FLAT),
+    ((0.0, 0.0, 0.0), (0.05, 0.05, 0.03), False, Lie.FREE),
+    ((0.0, 0.0, 0.0), (0.139, 0.05, 0.03), False, Lie.FREE),            # 11 mm off the wall
+])
+def test_how_an_object_lies_from_its_bounds(lo, hi, beneath, lie):
+    assert classify_lie(np.array(lo), np.array(hi), PICK, beneath) is lie
+
+
+def test_an_objects_kind_is_its_name_without_slot_category_and_number():
+    assert object_kind("obj02_household_cylinder_010") == "cylinder"
+    assert object_kind("obj11_adversarial_holed_block_004") == "holed_block"
+    assert object_kind("mesh_from_a_folder") == "mesh_from_a_folder"

@@ -38,6 +38,9 @@ class Bins:
     def object_fates(self) -> dict[str, str]:
         return dict(self.fates)
 
+    def object_lies(self) -> dict[str, str]:
+        return {n: "wall" for n, f in self.fates.items() if f == "in_bin"}
+
     def move(self, fate: str, count: int = 1) -> None:
         for name in [n for n, f in self.fates.items() if f == "in_bin"][:count]:
             self.fates[name] = fate
@@ -148,6 +151,7 @@ def test_every_object_is_accounted_for_and_each_attempt_says_what_it_moved():
     assert sum(counts.values()) == summary["objects"] == 4
     assert counts["delivered"] == 2 == summary["picked"] and counts["floor"] == 1 and counts["in_bin"] == 1
     assert summary["fates"]["object_0"] == "floor"
+    assert summary["left"] == {"object_3": {"kind": "object", "lies": "wall", "covered": False}}  # no ground truth
 
 
 def test_an_attempt_that_delivers_two_objects_says_so():

@@ -235,3 +235,17 @@ def test_objects_cleared_counts_what_the_drop_bin_holds_once_piles_record_fates(
     run.piles[0]["fate_counts"] = counts | {"delivered": 1, "floor": 1}  # one knocked out
     (row,) = fate_rows([run])
     assert (row["delivered"], row["out_of_both"], row["floor"]) == (1, 1, 1)
+
+
+def test_what_is_left_is_counted_by_how_it_lies_and_by_kind(tmp_path):
+    from mvp_tasks.experiment.report import left_rows, write_table
+
+    old, new = _run("/o/old", [0], key=RowKey.mvp(0.2)), _run("/o/sv", [0, 1])
+    new.piles[0]["left"] = {"a": {"kind": "ring", "lies": "wall", "covered": False},
+                            "b": {"kind": "bowl", "lies": "free", "covered": True}}
+    new.piles[1]["left"] = {"c": {"kind": "ring", "lies": "corner", "covered": False}}
+    (row,) = left_rows([old, new])  # the row recorded before leftovers were is left out
+    assert (row["left"], row["wall"], row["corner"], row["free"], row["covered"]) == (3, 1, 1, 1, 1)
+    assert row["kinds"] == {"ring": 2, "bowl": 1}
+    md, _ = write_table([old, new], tmp_path)
+    assert "| Single viewpoint | 3 | 1 | 1 | 0 | 0 | 0 | 1 | 1 | ring 2, bowl 1 |" in md.read_text()

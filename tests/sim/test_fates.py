@@ -61,3 +61,34 @@ def test_objects_removed_while_the_pile_settled_are_not_the_piles(env):
     fates = base.object_fates()
     assert base.object_name(2) not in fates and len(fates) == 3
     assert np.all(np.asarray(list(fates.values())) == "in_bin")
+
+
+def _bounds(base, index: int) -> tuple[np.ndarray, np.ndarray]:
+    from mvp_tasks.perception.train.solids import pose_matrix
+
+    pose = base.object_poses()[index].astype(np.float64)
+    world = base.object_models[index].visual.vertices @ pose_matrix(pose)[:3, :3].T + pose[:3]
+    return world.min(axis=0), world.max(axis=0)
+
+
+def test_objects_left_in_the_bin_are_told_apart_by_how_they_lie(env):
+    env.reset(seed=3)  # a ring, a flat extrusion, a capsule and a bowl
+    base = env.unwrapped
+    names = [base.object_name(i) for i in range(4)]
+    assert "bowl" in names[3] and "extrusion" in names[1]
+    half = base.BIN_INNER_M / 2
+    for i, xy in ((0, (-0.07, -0.07)), (1, (-0.07, 0.07)), (2, (0.07, -0.07)), (3, (0.03, 0.03))):
+        _place(base, i, (*xy, 0.10))
+    base.step_physics(200)
+    lo, hi = _bounds(base, 0)  # slide the ring, as it lies, into the +x +y corner, 4 mm off both walls
+    pose = base.object_poses()[0]
+    base._set_pose(base.objects[0], [pose[0] + half - 0.004 - hi[0], pose[1] + half - 0.004 - hi[1], pose[2]],
+                   pose[3:])
+    bowl = base.object_poses()[3]
+    _place(base, 1, (bowl[0], bowl[1], float(_bounds(base, 3)[1][2]) + 0.03))  # the extrusion into the bowl
+    base.step_physics(200)
+    lies = base.object_lies()
+    assert lies[names[0]] == "corner"
+    assert _bounds(base, 1)[0][2] > 0.005  # the extrusion lies in the bowl, off the floor
+    assert lies[names[3]] == "under" and lies[names[1]] == "on_another"
+    assert lies[names[2]] == "free"
