@@ -11,3 +11,9 @@ stereo_focal_px: 385.0
 edge_threshold_m: 0.01
 edge_dropout: 0.6
 random_dropout: 0.002
+# Challenging surfaces (mvp_tasks/sensors/materials.py; README, "The sensor and its materials"):
+black_half_range_m: 0.35    # a head-on black surface keeps half its pixels from this range
+black_spread: 0.25          # the spread of that threshold: keep 1 / (1 + exp(-(cos i (r_half / r)^2 - 1) / spread))
+transparent_dropout: 0.5    # transparent pixels with no depth; the others read the floor behind
+specular_angle_deg: 12.0    # specular pixels within this of facing the camera ...
+specular_dropout: 0.9       # ... are lost with this probability

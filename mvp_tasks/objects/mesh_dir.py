@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import logging
 import warnings
 from dataclasses import dataclass, field
@@ -16,7 +17,7 @@ from mvp_tasks.objects.decomposition import (
     convex_decomposition,
     is_prepared,
 )
-from mvp_tasks.objects.model import ObjectModel, default_cache_dir
+from mvp_tasks.objects.model import MATERIALS, ObjectModel, default_cache_dir
 from mvp_tasks.validation import check_choice, check_positive
 
 log = logging.getLogger(__name__)
@@ -59,7 +60,8 @@ class MeshDirObjectSet:
     are decomposed, the first time they are (``scripts/prepare_objects.py folders=[DIR]`` fills the cache
     ahead, in parallel). ``on_bad_mesh``: a mesh that cannot be read, is empty or degenerate, or
     that CoACD decomposes into slivers only, raises naming the file ("error") or is left out with
-    a warning ("skip").
+    a warning ("skip"). A folder may hold ``materials.json``, mapping mesh file stems to a material
+    (``model.MATERIALS``; the meshes it does not name are matte).
     """
 
     adversarial_dir: str
@@ -77,6 +79,8 @@ class MeshDirObjectSet:
         self._params = DecompositionParams(**self.decomposition)
         self._files = {c: self._list(c, d) for c, d in
                        (("adversarial", self.adversarial_dir), ("household", self.household_dir))}
+        self._materials = {c: self._read_materials(c, d) for c, d in
+                           (("adversarial", self.adversarial_dir), ("household", self.household_dir))}
         self._meshes: dict[Path, trimesh.Trimesh | None] = {}
         self._models: dict[Path, ObjectModel | None] = {}
 
@@ -89,6 +93,23 @@ class MeshDirObjectSet:
         if not files:
             raise ValueError(f"objects.{category}_dir: {folder!r} holds no {'/'.join(MESH_SUFFIXES)} file")
         return files
+
+    @staticmethod
+    def _read_materials(category: str, folder: str) -> dict[str, str]:
+        path = Path(folder).expanduser() / "materials.json"
+        if not path.exists():
+            return {}
+        try:
+            materials = json.loads(path.read_text())
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"objects.{category}_dir: {path} is not JSON ({exc})") from exc
+        if not isinstance(materials, dict):
+            raise ValueError(f"objects.{category}_dir: {path} must map mesh stems to materials, got {materials!r}")
+        for stem, material in materials.items():
+            if material not in MATERIALS:
+                raise ValueError(f"objects.{category}_dir: {path}: {stem!r} has material {material!r}; "
+                                 f"allowed: {MATERIALS}")
+        return materials
 
     @property
     def _cache(self) -> Path:
@@ -122,7 +143,8 @@ class MeshDirObjectSet:
                 self._bad(path, BadMeshError(str(exc)))
                 return None
             self._models[path] = ObjectModel(name=path.stem, category=category, visual=mesh,
-                                             collision_parts=tuple(parts), density_kg_m3=self.density_kg_m3)
+                                             collision_parts=tuple(parts), density_kg_m3=self.density_kg_m3,
+                                             material=self._materials[category].get(path.stem, "matte"))
         return self._models[path]
 
     def _readable(self, category: str) -> list[Path]:

@@ -11,6 +11,11 @@ import numpy as np
 import trimesh
 
 CATEGORIES = ("adversarial", "household")
+#: How an object's surface looks to the camera (visual only; physics ignores it): ``matte`` (the
+#: depth camera sees it as it is), ``black`` (absorbs the D435's infrared pattern), ``transparent``
+#: (the pattern passes through it) and ``specular`` (mirrors the pattern near the mirror angle).
+#: ``sensors.materials`` models what each does to a D435's depth.
+MATERIALS = ("matte", "black", "transparent", "specular")
 
 
 def default_cache_dir() -> Path:
@@ -24,7 +29,7 @@ class ObjectModel:
 
     ``collision_parts`` are convex meshes whose union is the collision shape (exact for
     the procedural generators, CoACD hulls for mesh folders); ``visual`` is what the
-    camera sees.
+    camera sees; ``material`` (:data:`MATERIALS`) how its surface looks to the camera.
     """
 
     name: str
@@ -33,6 +38,7 @@ class ObjectModel:
     collision_parts: tuple[trimesh.Trimesh, ...]
     density_kg_m3: float = 500.0
     color_rgba: tuple[float, float, float, float] = (0.6, 0.6, 0.6, 1.0)
+    material: str = "matte"
     _files: dict = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -40,6 +46,8 @@ class ObjectModel:
             raise ValueError(f"ObjectModel.category must be one of {CATEGORIES}, got {self.category!r}")
         if not self.collision_parts:
             raise ValueError(f"ObjectModel {self.name!r}: no collision parts")
+        if self.material not in MATERIALS:
+            raise ValueError(f"ObjectModel {self.name!r}: material must be one of {MATERIALS}, got {self.material!r}")
         if not (np.isfinite(self.density_kg_m3) and self.density_kg_m3 > 0):
             raise ValueError(f"ObjectModel {self.name!r}: density_kg_m3 must be > 0, got {self.density_kg_m3}")
 

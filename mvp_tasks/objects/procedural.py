@@ -11,7 +11,7 @@ extrusions (L, T, U, crosses, stars), rings and handles, blocks with holes, zig-
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
@@ -19,7 +19,7 @@ import trimesh
 from scipy.spatial.transform import Rotation
 
 from mvp_tasks.objects.model import CATEGORIES, ObjectModel, assemble
-from mvp_tasks.validation import check_int
+from mvp_tasks.validation import check_fraction, check_int
 
 # ----------------------------------------------------------------------------- parts
 
@@ -268,19 +268,43 @@ class ProceduralObjectSet:
 
     ``library_seed`` fixes the library (the objects themselves); the pile's seed picks which
     objects are used, so two piles with different seeds share a library but not a pile.
+    ``black_share``, ``transparent_share`` and ``specular_share``: the shares of the household
+    library made of each challenging material (``model.MATERIALS``; visual only), the objects
+    chosen by a permutation seeded from ``library_seed``; the rest, and every adversarial
+    (3D-printed) object, are matte. All 0: every object matte.
     """
 
     library_size: int = 40
     library_seed: int = 0
+    black_share: float = 0.1
+    transparent_share: float = 0.1
+    specular_share: float = 0.0
 
     def __post_init__(self) -> None:
         self.library_size = check_int("objects.library_size", self.library_size, 1)
         self.library_seed = check_int("objects.library_seed", self.library_seed, 0)
+        shares = {m: check_fraction(f"objects.{m}_share", getattr(self, f"{m}_share"), low_open=False)
+                  for m in ("black", "transparent", "specular")}
+        if sum(shares.values()) > 1.0:
+            raise ValueError(f"objects.black_share + transparent_share + specular_share must be <= 1, got {shares}")
+        order = np.random.default_rng([self.library_seed, 99]).permutation(self.library_size)
+        self._household_material = np.full(self.library_size, "matte", dtype=object)
+        start = 0
+        for material, share in shares.items():
+            count = int(round(share * self.library_size))
+            self._household_material[order[start:start + count]] = material
+            start += count
+
+    def material_of(self, category: str, index: int) -> str:
+        """The material of object ``index`` of a category's library."""
+        return "matte" if category == "adversarial" else str(self._household_material[index])
 
     def sample(self, rng: np.random.Generator, num_adversarial: int, num_household: int) -> list[ObjectModel]:
         """Draw a pile's objects (without replacement while the library lasts)."""
         picks = []
         for category, n in (("adversarial", num_adversarial), ("household", num_household)):
             idx = rng.choice(self.library_size, size=n, replace=n > self.library_size)
-            picks += [make_object(category, int(i), self.library_seed) for i in idx]
+            for i in idx:
+                model, material = make_object(category, int(i), self.library_seed), self.material_of(category, int(i))
+                picks.append(model if material == model.material else replace(model, material=material))
         return picks

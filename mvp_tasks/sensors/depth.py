@@ -3,7 +3,9 @@
 ``IdealDepth`` returns the renderer's depth. ``D435Depth`` adds a seeded model of an Intel
 RealSense D435 (the paper's camera): stereo depth noise that grows with the square of the
 depth (sigma_z = z^2 * sigma_disparity / (f * baseline)), invalid pixels along depth
-discontinuities (stereo edges), a little random dropout, and NaN outside the valid range.
+discontinuities (stereo edges), a little random dropout, NaN outside the valid range, and
+the losses of black, transparent and specular surfaces (``sensors.materials``) where the frame
+says which pixels show them.
 """
 
 from __future__ import annotations
@@ -14,12 +16,14 @@ import cv2
 import numpy as np
 
 from mvp_tasks.sensors.camera import intrinsics_from_fov
+from mvp_tasks.sensors.materials import MaterialLosses, PixelSurfaces
 from mvp_tasks.validation import (
     check_below,
     check_fraction,
     check_in_range,
     check_int,
     check_nonnegative,
+    check_positive,
 )
 
 
@@ -53,8 +57,9 @@ class IdealDepth:
         """Restart the noise stream (called at every reset with the episode's seed)."""
         self._rng = np.random.default_rng(seed)
 
-    def apply(self, depth_m: np.ndarray) -> np.ndarray:
-        """Sensor output (float32, NaN where invalid) for a perfect depth image."""
+    def apply(self, depth_m: np.ndarray, surfaces: PixelSurfaces | None = None) -> np.ndarray:
+        """Sensor output (float32, NaN where invalid) for a perfect depth image; ``surfaces`` (the
+        pixels' materials, for the models that use them) is ignored: every surface reads true."""
         return self._clip_range(np.array(depth_m, dtype=np.float32))
 
     def _clip_range(self, depth: np.ndarray) -> np.ndarray:
@@ -72,6 +77,9 @@ class D435Depth(IdealDepth):
     length at this resolution (~ 385 px at 640 x 480); ``edge_threshold_m``: a pixel whose
     3 x 3 neighbourhood spans more depth than this is on a discontinuity and invalid with
     probability ``edge_dropout``; ``random_dropout``: the fraction of other pixels lost.
+    ``black_half_range_m``, ``black_spread``, ``transparent_dropout``, ``specular_angle_deg`` and
+    ``specular_dropout``: the losses of challenging surfaces (``sensors.materials``), drawn from a
+    stream of their own, so a frame without them reads exactly as it would without this model.
     """
 
     min_range_m: float = 0.15
@@ -82,19 +90,33 @@ class D435Depth(IdealDepth):
     edge_threshold_m: float = 0.01
     edge_dropout: float = 0.6
     random_dropout: float = 0.002
+    black_half_range_m: float = MaterialLosses.black_half_range_m
+    black_spread: float = MaterialLosses.black_spread
+    transparent_dropout: float = MaterialLosses.transparent_dropout
+    specular_angle_deg: float = MaterialLosses.specular_angle_deg
+    specular_dropout: float = MaterialLosses.specular_dropout
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        for name in ("edge_dropout", "random_dropout"):
+        for name in ("edge_dropout", "random_dropout", "transparent_dropout", "specular_dropout"):
             check_fraction(f"sensor.{name}", getattr(self, name), low_open=False)
         for name in ("disparity_noise_px", "baseline_m", "stereo_focal_px", "edge_threshold_m"):
             check_nonnegative(f"sensor.{name}", getattr(self, name), finite=False)
+        check_positive("sensor.black_half_range_m", self.black_half_range_m)
+        check_positive("sensor.black_spread", self.black_spread)
+        check_in_range("sensor.specular_angle_deg", self.specular_angle_deg, 0.0, 90.0, "deg")
+        self.losses = MaterialLosses(self.black_half_range_m, self.black_spread, self.transparent_dropout,
+                                     self.specular_angle_deg, self.specular_dropout)
+
+    def reseed(self, seed: int) -> None:
+        super().reseed(seed)
+        self._material_rng = np.random.default_rng([seed, 1])
 
     def depth_sigma_m(self, depth_m: np.ndarray) -> np.ndarray:
         """Standard deviation of the depth noise: sigma_z = z^2 sigma_d / (f b)."""
         return depth_m**2 * (self.disparity_noise_px / (self.stereo_focal_px * self.baseline_m))
 
-    def apply(self, depth_m: np.ndarray) -> np.ndarray:
+    def apply(self, depth_m: np.ndarray, surfaces: PixelSurfaces | None = None) -> np.ndarray:
         depth = np.array(depth_m, dtype=np.float32)
         valid = np.isfinite(depth) & (depth > 0)
         filled = np.where(valid, depth, 0.0).astype(np.float32)
@@ -105,4 +127,6 @@ class D435Depth(IdealDepth):
         drop = np.where(edge, u < self.edge_dropout, u < self.random_dropout)
         noisy = depth + self._rng.standard_normal(depth.shape, dtype=np.float32) * self.depth_sigma_m(depth)
         noisy[drop | ~valid] = np.nan
+        if surfaces is not None and surfaces.challenging:
+            self.losses.apply(noisy, depth, surfaces, self._material_rng, self.depth_sigma_m)
         return self._clip_range(noisy)

@@ -18,6 +18,7 @@ from mvp_tasks.objects.procedural import ProceduralObjectSet
 from mvp_tasks.perception.train.solids import pose_matrix
 from mvp_tasks.sensors.camera import WristFrame
 from mvp_tasks.sensors.depth import D435Depth, IdealDepth
+from mvp_tasks.tasks.looks import material_codes, render_material
 from mvp_tasks.tasks.robot import HOME_QPOS, PandaD435
 from mvp_tasks.tasks.settling import PileReport, PileSettling
 from mvp_tasks.tasks.wrist_camera import WRIST_SHADERS, depth_shader_config, read_wrist_frame
@@ -81,6 +82,8 @@ class ClutterBinEnv(PileSettling, BaseEnv):
         self.object_models: list[ObjectModel] = []
         self.pile_report: PileReport | None = None
         self._robot_link_names: frozenset[str] | None = None
+        #: per render segmentation id, the material code of what it shows (``objects.materials``)
+        self.material_codes = np.zeros(1, np.uint8)
         kwargs.setdefault("obs_mode", "none")
         kwargs.setdefault("reward_mode", "none")
         kwargs.setdefault("sim_backend", "physx_cpu")
@@ -151,13 +154,13 @@ class ClutterBinEnv(PileSettling, BaseEnv):
             builder = self.scene.create_actor_builder()
             for part in part_paths:
                 builder.add_convex_collision_from_file(str(part), material=material, density=model.density_kg_m3)
-            builder.add_visual_from_file(str(visual_path),
-                                         material=sapien.render.RenderMaterial(base_color=list(model.color_rgba)))
+            builder.add_visual_from_file(str(visual_path), material=render_material(model))
             builder.initial_pose = sapien.Pose(p=self._park_xyz(i))
             actor = builder.build(name=f"obj{i:02d}_{model.name}")
             for body in actor._bodies:
                 body.max_depenetration_velocity = self.MAX_DEPENETRATION_VELOCITY_MPS
             self.objects.append(actor)
+        self.material_codes = material_codes(self.objects, self.object_models)
 
     def _park_xyz(self, i: int) -> list[float]:
         x, y, z = self.PARK_XYZ

@@ -10,6 +10,7 @@ import sapien
 from mani_skill.render.shaders import ShaderConfig
 
 from mvp_tasks.sensors.camera import WristFrame
+from mvp_tasks.sensors.materials import PixelSurfaces
 
 # OpenCV optical frame (x right, y down, z forward) from SAPIEN's OpenGL one (x right, y up, z back).
 _GL_TO_CV = np.diag([1.0, -1.0, -1.0, 1.0])
@@ -37,10 +38,20 @@ def read_wrist_frame(env) -> WristFrame:
     base.scene.sensors["wrist_camera"].capture()
     camera = _sapien_camera(env)
     # The minimal shader's position texture is int16 millimetres in the OpenGL camera frame.
-    depth_mm = -camera.get_picture("PositionSegmentation")[..., 2].astype(np.float32)
-    depth = base.sensor.apply(np.where(depth_mm > 0, depth_mm / 1000.0, np.nan))
-    K = camera.get_intrinsic_matrix().astype(np.float64)
-    return WristFrame(depth_m=depth, K=K, cam_to_world=_optical_pose(camera), sim_time_s=base.sim_time_s)
+    picture = camera.get_picture("PositionSegmentation")
+    depth_mm = -picture[..., 2].astype(np.float32)
+    depth_m = np.where(depth_mm > 0, depth_mm / 1000.0, np.nan)
+    K, pose = camera.get_intrinsic_matrix().astype(np.float64), _optical_pose(camera)
+    surfaces = pixel_surfaces(picture, base.material_codes, K, pose) if base.material_codes.any() else None
+    depth = base.sensor.apply(depth_m, surfaces)
+    return WristFrame(depth_m=depth, K=K, cam_to_world=pose, sim_time_s=base.sim_time_s)
+
+
+def pixel_surfaces(picture: np.ndarray, codes: np.ndarray, K: np.ndarray, cam_to_world: np.ndarray) -> PixelSurfaces:
+    """The material of each pixel of a PositionSegmentation picture (``sensors.materials``), from
+    the segmentation's object ids (``codes``: ``ClutterBinEnv.material_codes``)."""
+    segmentation = np.clip(picture[..., 3], 0, len(codes) - 1)  # ids beyond the objects' are fixtures: matte
+    return PixelSurfaces(codes[segmentation], K, cam_to_world)
 
 
 def wrist_camera_pose(env) -> np.ndarray:
