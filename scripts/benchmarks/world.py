@@ -1,4 +1,4 @@
-"""World figures: pile reset, one depth frame, 0.1 s of physics with 20 objects."""
+"""World figures: pile reset, one depth frame, the D435's material losses, 0.1 s of physics with 20 objects."""
 
 from __future__ import annotations
 
@@ -7,9 +7,11 @@ import numpy as np
 
 import mvp_tasks.tasks  # noqa: F401  (registers ClutterBin-v1)
 from mvp_tasks.sensors.depth import D435Depth
+from mvp_tasks.sensors.materials import BLACK
 from mvp_tasks.tasks import read_wrist_frame
+from mvp_tasks.tasks.wrist_camera import _sapien_camera, pixel_surfaces
 
-from .timing import median_s
+from .timing import median_extra_s, median_s
 
 
 def run(repeats: int) -> dict:
@@ -35,9 +37,35 @@ def run(repeats: int) -> dict:
     physics_s = median_s(lambda: base.step_physics(10), max(repeats, 10), warmup=1)
     env.close()
     return {
+        **_material_losses(frame_repeats),
         "reset_20_object_pile_s (target <= 3)": reset_s,
         "depth_frame_640x480_render_readback_ms (target <= 25)": render_s * 1e3,
         "depth_frame_with_d435_model_ms": frame_s * 1e3,
         "d435_sensor_model_ms": sensor_s * 1e3,
         "physics_0.1s_20_objects_ms (target <= 15)": physics_s * 1e3,
     }
+
+
+def _material_losses(repeats: int) -> dict:
+    """The cost of the black / transparent / specular losses on the default 300 x 300 crop, from the
+    start of the reach: on a pile of the default world (seed 0: its own challenging objects), and
+    with every object of that pile black (the worst case)."""
+    env = gym.make("ClutterBin-v1", sensor=D435Depth(width=300, height=300, fov_y_deg=38.2166))
+    base = env.unwrapped
+    env.reset(seed=0)
+    read_wrist_frame(env)
+    camera = _sapien_camera(env)
+    picture = camera.get_picture("PositionSegmentation")
+    depth = np.where(picture[..., 2] < 0, -picture[..., 2] / 1000.0, np.nan).astype(np.float32)
+    K, pose = camera.get_intrinsic_matrix().astype(np.float64), camera.get_model_matrix() @ np.diag([1, -1, -1, 1])
+    all_black = np.where(base.material_codes > 0, BLACK, 0).astype(np.uint8)
+    all_black[[int(a.per_scene_id[0]) for a in base.objects]] = BLACK
+    figures = {}
+    for name, codes in (("pile_seed_0", base.material_codes), ("every_object_black", all_black)):
+        surfaces = pixel_surfaces(picture, codes, K, pose)
+        share = float(np.mean(surfaces.material > 0))
+        extra_s = median_extra_s(lambda: base.sensor.apply(depth), lambda s=surfaces: base.sensor.apply(depth, s),
+                                 4 * repeats, warmup=2)
+        figures[f"material_losses_300x300_{name}_ms (target <= 2; {100 * share:.0f} % of pixels)"] = extra_s * 1e3
+    env.close()
+    return figures
