@@ -213,6 +213,10 @@ class PickBins(Protocol):
         """How each object in the pick bin lies now (``fates.Lie``), by name."""
         ...
 
+    def object_materials(self) -> dict[str, str]:
+        """Each object's material (``objects.model.MATERIALS``), by name."""
+        ...
+
 
 @runtime_checkable
 class WristCamera(Protocol):

@@ -222,7 +222,8 @@ def run_pile(world: PickWorld, settings: ExperimentSettings, pile: int, add_atte
     fates = bins.object_fates()
     return {"pile": pile, "pile_seed": seed, "objects": objects, "attempts": attempt, "end": str(end),
             "objects_left": bins.count_objects_in_bin(), "picked": bins.count_objects_in_drop_bin(),
-            "fate_counts": fate_counts(fates), "fates": fates, "left": left_in_bin(world, settings)}
+            "fate_counts": fate_counts(fates), "fates": fates, "left": left_in_bin(world, settings),
+            "materials": bins.object_materials()}
 
 
 def _pile_video(settings: ExperimentSettings, video_dir: Path | None, pile: int):

@@ -28,6 +28,7 @@ from mvp_tasks.experiment.statistics import (
     time_slope,
 )
 from mvp_tasks.fates import LIES, OUT_OF_BOTH
+from mvp_tasks.objects.model import MATERIALS
 
 
 @dataclass
@@ -248,6 +249,42 @@ def _left_lines(runs: list[Run]) -> list[str]:
     return lines
 
 
+def material_rows(runs: list[Run]) -> list[dict]:
+    """Per row whose piles record their objects' materials, and per material present: the attempts
+    aimed at an object of it (``target_object``) and their successes, and its objects in the
+    finished piles and how many were delivered (``fates``)."""
+    rows = []
+    for run in runs:
+        if not run.piles or not all("materials" in p and "fates" in p for p in run.piles):
+            continue
+        of_pile = {p["pile"]: p["materials"] for p in run.piles}
+        for material in MATERIALS:
+            aimed = [r for r in run.records if r["pile"] in of_pile and r["reason"] != NO_GRASP
+                     and of_pile[r["pile"]].get(r.get("target_object")) == material]
+            objects = [f for p in run.piles for name, f in p["fates"].items() if p["materials"].get(name) == material]
+            if aimed or objects:
+                rows.append({"configuration": run.label, "material": material, "attempts": len(aimed),
+                             "successes": sum(bool(r["success"]) for r in aimed), "objects": len(objects),
+                             "delivered": sum(f == "delivered" for f in objects)})
+    return rows
+
+
+def _material_lines(runs: list[Run]) -> list[str]:
+    rows = material_rows(runs)
+    if not rows:
+        return []
+    lines = ["", "**By material** (attempts aimed at an object of each material, by the object under the grasp's "
+             "centre, and the objects of each material delivered by the piles' ends):", "",
+             "| Configuration | Material | Attempts | Success (%) | Objects | Delivered (%) |",
+             "|---|---|---:|---:|---:|---:|"]
+    for r in rows:
+        success = _fmt(100 * r["successes"] / r["attempts"]) if r["attempts"] else "-"
+        delivered = _fmt(100 * r["delivered"] / r["objects"]) if r["objects"] else "-"
+        lines.append(f"| {r['configuration']} | {r['material']} | {r['attempts']} | {success} | {r['objects']} | "
+                     f"{delivered} |")
+    return lines
+
+
 def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
     """``table2.md`` and ``table2.csv`` in ``out_dir``."""
     out_dir = Path(out_dir)
@@ -305,7 +342,7 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
                                         "aimed_at_floor_pct")]
         cells += [str(d["judged"]), _fmt(d["grasp_valid_pct"]), _fmt(d["valid_but_failed_pct"])]
         lines.append(f"| {r['configuration']} | " + " | ".join(cells) + " |")
-    lines += _fate_lines(runs) + _left_lines(runs)
+    lines += _fate_lines(runs) + _left_lines(runs) + _material_lines(runs)
     _write_csv(out_dir / "fates.csv", FATE_COLUMNS, fate_rows(runs))
     md_path.write_text("\n".join(lines) + "\n")
     return md_path, csv_path

@@ -270,6 +270,10 @@ class ClutterBinEnv(PileSettling, BaseEnv):
                                park_x_m=self.PARK_XYZ[0] - 0.5)
         return {self.object_name(i): str(f) for i, f in enumerate(fates) if f is not Fate.REMOVED}
 
+    def object_materials(self) -> dict[str, str]:
+        """Each object's material (``objects.model.MATERIALS``), by name."""
+        return {self.object_name(i): model.material for i, model in enumerate(self.object_models)}
+
     def object_lies(self) -> dict[str, str]:
         """How each object in the pick bin lies now (``fates.Lie``), by name."""
         poses, inside = self.object_poses().astype(np.float64), np.flatnonzero(self._in_bin_mask())

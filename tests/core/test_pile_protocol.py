@@ -38,6 +38,9 @@ class Bins:
     def object_fates(self) -> dict[str, str]:
         return dict(self.fates)
 
+    def object_materials(self) -> dict[str, str]:
+        return dict.fromkeys(self.fates, "matte") | {"object_0": "black"}
+
     def object_lies(self) -> dict[str, str]:
         return {n: "wall" for n, f in self.fates.items() if f == "in_bin"}
 
@@ -150,7 +153,7 @@ def test_every_object_is_accounted_for_and_each_attempt_says_what_it_moved():
     counts = summary["fate_counts"]
     assert sum(counts.values()) == summary["objects"] == 4
     assert counts["delivered"] == 2 == summary["picked"] and counts["floor"] == 1 and counts["in_bin"] == 1
-    assert summary["fates"]["object_0"] == "floor"
+    assert summary["fates"]["object_0"] == "floor" and summary["materials"]["object_0"] == "black"
     assert summary["left"] == {"object_3": {"kind": "object", "lies": "wall", "covered": False}}  # no ground truth
 
 

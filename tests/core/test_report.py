@@ -249,3 +249,19 @@ def test_what_is_left_is_counted_by_how_it_lies_and_by_kind(tmp_path):
     assert row["kinds"] == {"ring": 2, "bowl": 1}
     md, _ = write_table([old, new], tmp_path)
     assert "| Single viewpoint | 3 | 1 | 1 | 0 | 0 | 0 | 1 | 1 | ring 2, bowl 1 |" in md.read_text()
+
+
+def test_attempts_and_deliveries_are_counted_by_material(tmp_path):
+    from mvp_tasks.experiment.report import material_rows, write_table
+
+    run = _run("/o/sv", [0])  # attempt 0 succeeds, attempt 1 misses
+    run.records[0]["target_object"], run.records[1]["target_object"] = "cup", "box"
+    run.piles[0].update(materials={"cup": "transparent", "box": "matte"},
+                        fates={"cup": "delivered", "box": "in_bin"})
+    rows = {r["material"]: r for r in material_rows([run])}
+    assert set(rows) == {"matte", "transparent"}
+    assert (rows["transparent"]["attempts"], rows["transparent"]["successes"], rows["transparent"]["delivered"]) == (
+        1, 1, 1)
+    assert (rows["matte"]["attempts"], rows["matte"]["successes"], rows["matte"]["objects"]) == (1, 0, 1)
+    md, _ = write_table([run], tmp_path)
+    assert "| Single viewpoint | transparent | 1 | 100 | 1 | 100 |" in md.read_text()

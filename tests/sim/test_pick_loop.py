@@ -49,6 +49,7 @@ def test_a_three_object_pile_runs_to_the_end(tmp_path, controller):
     assert sum(len(r["delivered"]) for r in records) == piles[0]["fate_counts"]["delivered"] == piles[0]["picked"]
     assert sum(piles[0]["fate_counts"].values()) == records[0]["objects_in_bin"] == len(piles[0]["fates"])
     assert set(piles[0]["left"]) == {n for n, f in piles[0]["fates"].items() if f == "in_bin"}
+    assert set(piles[0]["fates"]) <= set(piles[0]["materials"])
     grasped = [r for r in records if r["reason"] != "no_grasp"]
     assert all(0.0 <= r["quality"] <= 1.0 for r in grasped)
     if controller == "single_view":
