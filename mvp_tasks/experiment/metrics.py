@@ -33,9 +33,9 @@ def mpph(mean_time_s: float, success_rate: float) -> float:
 def summarize(records: list[dict]) -> dict:
     """The paper's metrics over attempt records (each with success, sim_time_s, viewpoints, pile).
 
-    An attempt is an executed grasp: a ``NO_GRASP`` record (the map held nothing the hand could
-    execute, which ends the pile) is counted under that name and in ``reasons``, not in the attempts,
-    the success rate, the times or the viewpoints.
+    An attempt is an executed grasp: a ``NO_GRASP`` record (a reach that executed nothing: its map
+    held no cell to pick, or, under the early end, nothing the hand could execute) is counted under
+    that name and in ``reasons``, not in the attempts, the success rate, the times or the viewpoints.
     """
     grasps = [r for r in records if r["reason"] != NO_GRASP]
     n = len(grasps)

@@ -294,7 +294,7 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
     _write_csv(csv_path, (*COLUMNS, *DIAGNOSTIC_COLUMNS), ({**r, **d} for r, d in zip(rows, diagnostics)))
     lines = [
         "| Configuration | Success rate (%) | 95 % CI, piles | 95 % CI, attempts | Mean time per pick (s) | MPPH "
-        "| MPPH 95 % CI | Mean viewpoints | Attempts | Piles | Objects cleared (%) | Piles ended, no grasp |",
+        "| MPPH 95 % CI | Mean viewpoints | Attempts | Piles | Objects cleared (%) | Reaches, nothing executed |",
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
@@ -307,8 +307,9 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
                  "are not independent) and the Wilson interval over attempts (too narrow for that reason); the "
                  "MPPH interval follows from the Wilson one at the observed mean time. Times are simulated "
                  "seconds from the start of the reach until the gripper closed (Morrison et al. 2019, Sec. VI). "
-                 "An attempt is an executed grasp; a pile whose map holds no grasp the hand can execute ends "
-                 "without one (last column). "
+                 "An attempt is an executed grasp; a reach that executed nothing (`no_grasp`: its map held no "
+                 "cell to pick, or, with `experiment.attempt_unexecutable=false`, nothing the hand could execute, "
+                 "which ends the pile) is counted in the last column, outside the success rate. "
                  "Objects cleared: delivered to the drop bin, of the objects the piles started with.")
     lines += ["", "**Beside the paper** (Morrison et al. 2019, Table II: a real Panda, 20-object piles, "
               "success per attempt):", "",
