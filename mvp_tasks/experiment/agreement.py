@@ -39,15 +39,19 @@ def _inside(value: float, estimate: Estimate) -> bool:
     return estimate.piles > 0 and estimate.low <= value <= estimate.high
 
 
+def _matched(runs: list[Run], reference: list[Run]):
+    """(run, the reference's run of the same row, the piles the run finished) for each run the
+    reference also has."""
+    by_key = {run.key: run for run in reference}
+    for run in runs:
+        if run.key in by_key:
+            yield run, by_key[run.key], {int(p["pile"]) for p in run.piles}
+
+
 def agreement_rows(runs: list[Run], reference: list[Run]) -> list[dict]:
     """One row per run that the reference also has: its figures and the reference's intervals."""
-    by_key = {run.key: run for run in reference}
     rows = []
-    for run in runs:
-        ref = by_key.get(run.key)
-        if ref is None:
-            continue
-        piles = {int(p["pile"]) for p in run.piles}
+    for run, ref, piles in _matched(runs, reference):
         row = {"configuration": run.label, "piles": len(piles)}
         for name, counts, ref_counts in (
                 ("success", pile_counts(run.records), pile_counts(ref.records)),
@@ -69,13 +73,8 @@ def camera_rows(runs: list[Run], reference: list[Run]) -> list[dict]:
     """One row per run that the reference also has: mean viewpoints and the shares of camera
     positions on the workspace's edge and of steps descending at the cap (``metrics.reach_statistics``),
     the reference's on the piles the run ran beside them, and the paper's viewpoints."""
-    by_key = {run.key: run for run in reference}
     rows = []
-    for run in runs:
-        ref = by_key.get(run.key)
-        if ref is None:
-            continue
-        piles = {int(p["pile"]) for p in run.piles}
+    for run, ref, piles in _matched(runs, reference):
         before = [r for r in ref.records if int(r["pile"]) in piles]
         paper = PAPER_TABLE_II.get(run.key)
         row = {"configuration": run.label, "piles": len(piles),
