@@ -84,7 +84,9 @@ def diagnose(records: list[dict]) -> dict:
     wall); ``aimed_at_floor``: the share of executed grasps with no object under the centre;
     ``grasp_valid``: the share of judged grasps that match a ground-truth grasp;
     ``valid_but_failed``: of those valid ones, the share that failed (execution failures of grasps
-    that were right); ``judged``: how many attempts were judged.
+    that were right); ``judged``: how many attempts were judged; ``executable_share``: the share
+    of attempts whose grasp the hand could execute cleanly (``executable``; the others were tried
+    anyway, under the paper's protocol), and ``executable_success`` their success rate.
     """
     records = [r for r in records if r["reason"] != NO_GRASP]
     n = len(records)
@@ -97,6 +99,8 @@ def diagnose(records: list[dict]) -> dict:
     with_target = [r for r in executed if "target_object" in r]
     judged = [r for r in records if r.get("grasp_valid") is not None]
     valid = [r for r in judged if r["grasp_valid"]]
+    flagged = [r for r in records if r.get("executable") is not None]
+    executable = [r for r in flagged if r["executable"]]
 
     def collisions(rs):
         return sum(r["reason"] == GraspReason.COLLISION for r in rs)
@@ -110,6 +114,8 @@ def diagnose(records: list[dict]) -> dict:
         "judged": len(judged),
         "grasp_valid": _rate(len(valid), len(judged)),
         "valid_but_failed": _rate(sum(not r["success"] for r in valid), len(valid)),
+        "executable_share": _rate(len(executable), len(flagged)),
+        "executable_success": _rate(sum(bool(r["success"]) for r in executable), len(executable)),
     }
 
 

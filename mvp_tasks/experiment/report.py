@@ -122,7 +122,7 @@ COLUMNS = ("configuration", "success_rate_pct", "pile_ci95_pct", "success_ci95_p
            "mpph_ci95", "mean_viewpoints", "attempts", "piles", "objects_cleared_pct", NO_GRASP)
 DIAGNOSTIC_COLUMNS = (*(f"{reason}_pct" for reason in ATTEMPT_REASONS), "collision_near_wall_pct",
                       "collision_far_from_wall_pct", "near_wall_pct", "aimed_at_floor_pct", "judged",
-                      "grasp_valid_pct", "valid_but_failed_pct")
+                      "grasp_valid_pct", "valid_but_failed_pct", "executable_pct", "executable_success_pct")
 
 
 def _pct(value: float) -> float:
@@ -139,7 +139,8 @@ def diagnostic_rows(runs: list[Run]) -> list[dict]:
                    collision_far_from_wall_pct=_pct(d["collision_far_from_wall"]),
                    near_wall_pct=_pct(d["near_wall_share"]), aimed_at_floor_pct=_pct(d["aimed_at_floor"]),
                    judged=d["judged"], grasp_valid_pct=_pct(d["grasp_valid"]),
-                   valid_but_failed_pct=_pct(d["valid_but_failed"]))
+                   valid_but_failed_pct=_pct(d["valid_but_failed"]), executable_pct=_pct(d["executable_share"]),
+                   executable_success_pct=_pct(d["executable_success"]))
         rows.append(row)
     return rows
 
@@ -333,15 +334,18 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
                      f"{_fmt(100 * moved['capped_share'])} |")
     lines += ["", "**Why attempts ended** (% of attempts; collision rates of executed grasps by the distance from "
               f"the grasp centre to the nearest inner wall, {NEAR_WALL_M * 100:.0f} cm apart; valid: the grasp "
-              "matches a ground-truth grasp of the pile, judged with `experiment.judge_grasps=true`):", "",
+              "matches a ground-truth grasp of the pile, judged with `experiment.judge_grasps=true`; executable: the "
+              "hand could execute the grasp cleanly, the others tried anyway under the paper's protocol):", "",
               "| Configuration | " + " | ".join(ATTEMPT_REASONS) + " | collisions near a wall | collisions away "
-              "from walls | grasps near a wall | aimed at the floor | judged | valid | valid but failed |",
-              "|---|" + "---:|" * (len(ATTEMPT_REASONS) + 7)]
+              "from walls | grasps near a wall | aimed at the floor | judged | valid | valid but failed | "
+              "executable | success when executable |",
+              "|---|" + "---:|" * (len(ATTEMPT_REASONS) + 9)]
     for r, d in zip(rows, diagnostics):
         cells = [_fmt(d[f"{reason}_pct"]) for reason in ATTEMPT_REASONS]
         cells += [_fmt(d[k]) for k in ("collision_near_wall_pct", "collision_far_from_wall_pct", "near_wall_pct",
                                         "aimed_at_floor_pct")]
-        cells += [str(d["judged"]), _fmt(d["grasp_valid_pct"]), _fmt(d["valid_but_failed_pct"])]
+        cells += [str(d["judged"]), _fmt(d["grasp_valid_pct"]), _fmt(d["valid_but_failed_pct"]),
+                  _fmt(d["executable_pct"]), _fmt(d["executable_success_pct"])]
         lines.append(f"| {r['configuration']} | " + " | ".join(cells) + " |")
     lines += _fate_lines(runs) + _left_lines(runs) + _material_lines(runs)
     _write_csv(out_dir / "fates.csv", FATE_COLUMNS, fate_rows(runs))

@@ -74,3 +74,13 @@ def test_diagnose_without_diagnostic_fields_reports_nan():
     d = diagnose([_record("success"), _record("missed")])
     assert d["reason_share"]["missed"] == 0.5
     assert math.isnan(d["grasp_valid"]) and math.isnan(d["collision_near_wall"]) and d["judged"] == 0
+    assert math.isnan(d["executable_share"]) and math.isnan(d["executable_success"])
+
+
+def test_diagnose_splits_success_by_whether_the_hand_could_execute_the_grasp():
+    records = [{**_record("success"), "executable": True}, {**_record("missed"), "executable": True},
+               {**_record("missed"), "executable": False}, _record("success"), _record("no_grasp")]
+    d = diagnose(records)
+    assert d["executable_share"] == pytest.approx(2 / 3)  # of the attempts that say
+    assert d["executable_success"] == pytest.approx(1 / 2)
+    assert math.isnan(diagnose([_record("success")])["executable_share"])
