@@ -13,7 +13,8 @@ A pile ends when the bin is empty, after ``max_attempts`` attempts or
 ``max_consecutive_failures`` failures in a row (the paper: until the bin is empty); without
 ``attempt_unexecutable``, also when nothing is left that the hand can execute (``NO_GRASP``,
 this project's early end). Each attempt records the objects it delivered and those it knocked out
-of both bins, each pile where every object ended (``fates``) and how the ones left lie (``leftovers``). Every attempt is written as it happens; a run into a folder that holds results
+of both bins, each pile where every object ended (``fates``) and how the ones left lie
+(``leftovers``). Every attempt is written as it happens; a run into a folder that holds results
 resumes it (``results.ResumableRun``).
 """
 

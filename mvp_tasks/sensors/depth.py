@@ -105,8 +105,12 @@ class D435Depth(IdealDepth):
         check_positive("sensor.black_half_range_m", self.black_half_range_m)
         check_positive("sensor.black_spread", self.black_spread)
         check_in_range("sensor.specular_angle_deg", self.specular_angle_deg, 0.0, 90.0, "deg")
-        self.losses = MaterialLosses(self.black_half_range_m, self.black_spread, self.transparent_dropout,
-                                     self.specular_angle_deg, self.specular_dropout)
+
+    @property
+    def losses(self) -> MaterialLosses:
+        """The challenging surfaces' losses with this sensor's parameters."""
+        return MaterialLosses(self.black_half_range_m, self.black_spread, self.transparent_dropout,
+                              self.specular_angle_deg, self.specular_dropout)
 
     def reseed(self, seed: int) -> None:
         super().reseed(seed)

@@ -215,8 +215,7 @@ class ClutterBinEnv(PileSettling, BaseEnv):
 
     def _in_bin_mask(self, positions: np.ndarray | None = None) -> np.ndarray:
         """(N,) bool: the objects inside the pick bin."""
-        p = self._positions() if positions is None else positions
-        return self.pick_bin.holds(p) if len(p) else np.zeros(0, bool)
+        return self.pick_bin.holds(self._positions() if positions is None else positions)
 
     @property
     def sim_time_s(self) -> float:
@@ -234,8 +233,7 @@ class ClutterBinEnv(PileSettling, BaseEnv):
 
     def count_objects_in_drop_bin(self) -> int:
         """Objects inside the drop bin: the simulation's scales."""
-        p = self._positions()
-        return int(self.drop_bin.holds(p).sum()) if len(p) else 0
+        return int(self.drop_bin.holds(self._positions()).sum())
 
     @property
     def object_count(self) -> int:
