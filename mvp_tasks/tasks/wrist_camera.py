@@ -50,8 +50,10 @@ def read_wrist_frame(env) -> WristFrame:
 def pixel_surfaces(picture: np.ndarray, codes: np.ndarray, K: np.ndarray, cam_to_world: np.ndarray) -> PixelSurfaces:
     """The material of each pixel of a PositionSegmentation picture (``sensors.materials``), from
     the segmentation's object ids (``codes``: ``ClutterBinEnv.material_codes``)."""
-    segmentation = np.clip(picture[..., 3], 0, len(codes) - 1)  # ids beyond the objects' are fixtures: matte
-    return PixelSurfaces(codes[segmentation], K, cam_to_world)
+    segmentation = picture[..., 3]
+    known = (segmentation >= 0) & (segmentation < len(codes))  # ids beyond the objects' show no object: matte
+    return PixelSurfaces(np.where(known, codes[np.clip(segmentation, 0, len(codes) - 1)], 0).astype(np.uint8),
+                         K, cam_to_world)
 
 
 def wrist_camera_pose(env) -> np.ndarray:
