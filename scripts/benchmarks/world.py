@@ -9,7 +9,7 @@ import mvp_tasks.tasks  # noqa: F401  (registers ClutterBin-v1)
 from mvp_tasks.sensors.depth import D435Depth
 from mvp_tasks.sensors.materials import BLACK
 from mvp_tasks.tasks import read_wrist_frame
-from mvp_tasks.tasks.wrist_camera import _sapien_camera, pixel_surfaces
+from mvp_tasks.tasks.wrist_camera import _optical_pose, _sapien_camera, pixel_surfaces
 
 from .timing import median_extra_s, median_s
 
@@ -57,7 +57,7 @@ def _material_losses(repeats: int) -> dict:
     camera = _sapien_camera(env)
     picture = camera.get_picture("PositionSegmentation")
     depth = np.where(picture[..., 2] < 0, -picture[..., 2] / 1000.0, np.nan).astype(np.float32)
-    K, pose = camera.get_intrinsic_matrix().astype(np.float64), camera.get_model_matrix() @ np.diag([1, -1, -1, 1])
+    K, pose = camera.get_intrinsic_matrix().astype(np.float64), _optical_pose(camera)
     all_black = np.where(base.material_codes > 0, BLACK, 0).astype(np.uint8)
     all_black[[int(a.per_scene_id[0]) for a in base.objects]] = BLACK
     figures = {}
