@@ -276,6 +276,67 @@ class FollowResult:
         return self.followed
 
 
+#: Why a push goes the way it goes (``PushChoice.why``): off a wall, out of a corner, away from a
+#: neighbour, toward the open bin.
+PUSH_WAYS = ("wall", "corner", "neighbour", "open")
+
+
+@dataclass(frozen=True)
+class PushChoice:
+    """A push as the arm executes it: the fingertips come down at ``start_xy`` with the TCP at
+    ``tcp_z_m`` (lower if nothing stops them sooner), the finger axis at ``yaw_rad``, and drag
+    ``distance_m`` along the unit ``direction_xy``; ``why``: one of :data:`PUSH_WAYS` (``arm.push_planning``)."""
+
+    start_xy: np.ndarray
+    direction_xy: np.ndarray
+    distance_m: float
+    tcp_z_m: float
+    yaw_rad: float
+    why: str
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "start_xy", np.asarray(self.start_xy, dtype=np.float64).reshape(2))
+        object.__setattr__(self, "direction_xy", np.asarray(self.direction_xy, dtype=np.float64).reshape(2))
+        if abs(np.linalg.norm(self.direction_xy) - 1.0) > 1e-6:
+            raise ValueError(f"PushChoice.direction_xy must be a unit vector, got {self.direction_xy}")
+        if self.why not in PUSH_WAYS:
+            raise ValueError(f"PushChoice.why must be one of {PUSH_WAYS}, got {self.why!r}")
+
+    @property
+    def end_xy(self) -> np.ndarray:
+        return self.start_xy + self.distance_m * self.direction_xy
+
+    def to_json(self) -> dict:
+        return {"start_xy": np.round(self.start_xy, 4).tolist(), "direction_xy": np.round(self.direction_xy, 4).tolist(),
+                "distance_m": self.distance_m, "tcp_z_m": round(self.tcp_z_m, 4), "yaw_rad": round(self.yaw_rad, 4),
+                "why": self.why}
+
+
+#: Every way a push can end (``PushOutcome.status``): its drag done, or stopped.
+PUSH_STATUSES = ("done", "collision", "unreachable", "timeout")
+
+
+@dataclass(frozen=True)
+class PushOutcome:
+    """How one push ended (``arm.pushing``): ``status`` (:data:`PUSH_STATUSES`);
+    ``sim_time_s``: the arm's clock when the drag ended (from the start of the reach) and
+    ``retreat_time_s`` the time to back off after it; ``touched``: the fingertips met an object
+    on the way down; ``peak_fixture_force_n``, ``struck_link``, ``struck_fixture``: as for a grasp."""
+
+    status: str
+    sim_time_s: float
+    retreat_time_s: float = 0.0
+    touched: bool = False
+    detail: str = ""
+    peak_fixture_force_n: float = 0.0
+    struck_link: str = ""
+    struck_fixture: str = ""
+
+    def __post_init__(self) -> None:
+        if self.status not in PUSH_STATUSES:
+            raise ValueError(f"PushOutcome.status must be one of {PUSH_STATUSES}, got {self.status!r}")
+
+
 @dataclass(frozen=True)
 class GraspOutcome:
     """How one ``execute_grasp`` ended; ``success`` is ``reason == "success"``.

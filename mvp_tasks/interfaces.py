@@ -21,6 +21,8 @@ from mvp_tasks.datatypes import (
     GraspOutcome,
     GridSpec,
     HeightField,
+    PushChoice,
+    PushOutcome,
 )
 from mvp_tasks.sensors.camera import WristFrame
 
@@ -180,6 +182,14 @@ class PickingArm(Protocol):
         """Pre-grasp, descend, close, lift and deliver the choice as it is; whether the drop bin got it."""
         ...
 
+    def choose_push(self, field: HeightField, xy, distance_m: float) -> PushChoice | None:
+        """A push that drags the object at ``xy`` free over ``field``, or None when the hand clears none."""
+        ...
+
+    def push(self, choice: PushChoice) -> PushOutcome:
+        """Make the push; how it ended."""
+        ...
+
 
 @runtime_checkable
 class PickBins(Protocol):
@@ -203,6 +213,10 @@ class PickBins(Protocol):
 
     def count_objects_in_drop_bin(self) -> int:
         """Objects delivered: inside the drop bin."""
+        ...
+
+    def object_poses(self) -> np.ndarray:
+        """(N, 7) each object's position and orientation quaternion (w first)."""
         ...
 
     def object_fates(self) -> dict[str, str]:

@@ -15,3 +15,7 @@ attempt_unexecutable: true    # none executable: execute the best one anyway (th
 judge_grasps: false           # true: grasp_valid against the pile's ground-truth grasps (~1 s per attempt)
 record_video: false           # true: videos/pileNNN.mp4 (overview + wrist depth)
 torch_threads: 1              # torch CPU threads: 1 for one job per core (sweeps); 2 is faster alone, but float32 outputs may differ in the last bits (AVX2 kernels), so a pile may diverge
+recovery: none                # none: the paper's protocol; push: drag an object free when no grasp is left (beyond the paper)
+push_distance_m: 0.08         # ... how far a push drags it
+push_after_failures: 2        # ... also push after this many failures in a row within push_failure_radius_m of the chosen grasp
+push_failure_radius_m: 0.03

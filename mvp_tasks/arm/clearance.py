@@ -24,8 +24,11 @@ import numpy as np
 
 from mvp_tasks.datatypes import ExecutableChoice, Grasp, HeightField, YawOption
 
-#: Which parts of the hand must clear the observed surface (the fixtures: always the whole hand).
+#: Which parts of the hand a grasp keeps clear of the observed surface (the fixtures: always the whole hand).
 SURFACE_PARTS = ("hand", "fingers")
+#: ... and every choice :func:`lowest_tcp_height` takes: "rigid", the parts fixed to the hand (a
+#: push, whose fingers touch the surface).
+CLEARANCE_PARTS = (*SURFACE_PARTS, "rigid")
 #: A grasp whose fingertips end within this of the lowest the floor allows still grips a flat object.
 FLOOR_TOLERANCE_M = 0.005
 
@@ -100,16 +103,19 @@ def lowest_tcp_height(hand: HandShape, field: HeightField, xy, angle_rad: float,
                       surface_parts: str = "hand") -> float:
     """The lowest TCP height at which the hand at ``xy`` (world), ``angle_rad`` and ``opening_m``
     clears the fixtures (walls and floor) by ``fixture_clearance_m`` and the observed surface by
-    ``surface_clearance_m``: the whole hand's (``surface_parts="hand"``) or only the fingers'
-    (``"fingers"``: the palm may push what it meets aside, as it does the fixtures never)."""
-    if surface_parts not in SURFACE_PARTS:
-        raise ValueError(f"surface_parts must be one of {SURFACE_PARTS}, got {surface_parts!r}")
+    ``surface_clearance_m``: the whole hand's (``surface_parts="hand"``), only the fingers'
+    (``"fingers"``: the palm may push what it meets aside, as it does the fixtures never) or only
+    the parts fixed to the hand (``"rigid"``: the fingers may touch it)."""
+    if surface_parts not in CLEARANCE_PARTS:
+        raise ValueError(f"surface_parts must be one of {CLEARANCE_PARTS}, got {surface_parts!r}")
     offsets, dz = hand.footprint(angle_rad, opening_m)
     points = offsets + np.asarray(xy, dtype=np.float64)[:2]
     clear = field.fixtures_at(points) + fixture_clearance_m
     surface = field.surface_at(points) + surface_clearance_m
     if surface_parts == "fingers":
         surface[: len(hand.rigid_xy)] = -np.inf
+    elif surface_parts == "rigid":
+        surface[len(hand.rigid_xy):] = -np.inf
     return float(np.max(np.maximum(clear, surface) - dz))
 
 

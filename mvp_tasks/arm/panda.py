@@ -27,6 +27,7 @@ from mvp_tasks.arm.contacts import ContactMonitor
 from mvp_tasks.arm.grasping import Grasping
 from mvp_tasks.arm.kinematics import DifferentialIK
 from mvp_tasks.arm.motion import JointMotion
+from mvp_tasks.arm.pushing import Pushing
 from mvp_tasks.arm.reaching import Reaching
 from mvp_tasks.arm.timing import (
     PANDA_ACCELERATION_LIMITS_RADPS2,
@@ -54,7 +55,7 @@ from mvp_tasks.validation import (
 START_JITTERS = ("normal", "uniform")
 
 
-class PandaArm(Reaching, Grasping, JointMotion):
+class PandaArm(Reaching, Grasping, Pushing, JointMotion):
     """The Panda + wrist camera of ClutterBin-v1 (Hydra schema = this constructor).
 
     Pass the env at construction (``instantiate(cfg.arm, env=env)``) or later with
@@ -85,8 +86,9 @@ class PandaArm(Reaching, Grasping, JointMotion):
     surface by the fingers only (``surface_parts="fingers"``: the palm pushes aside the objects
     it meets, and stops on contact) or by the whole hand (``"hand"``); ``approach_speed_mps``: the
     TCP's top speed on the way from the last view to the pre-grasp (the paper's end-effector speed,
-    so that every controller approaches as it reaches; None: the joint limits alone); ``seed``:
-    the start jitter's stream.
+    so that every controller approaches as it reaches; None: the joint limits alone);
+    ``push_speed_mps`` / ``push_press_m``: a push's drag speed, and how far below where the
+    fingertips met the object it drags (``arm.pushing``); ``seed``: the start jitter's stream.
     """
 
     def __init__(self, env=None, speed_mps: float = 0.1, control_period_s: float = 0.1,
@@ -99,14 +101,15 @@ class PandaArm(Reaching, Grasping, JointMotion):
                  gripper_speed_mps: float = 0.1, collision_force_n: float = 50.0,
                  contact_stop_force_n: float = 20.0, settle_timeout_s: float = 1.0,
                  avoid_walls: bool = True, wall_clearance_m: float = 0.005, surface_parts: str = "hand",
-                 approach_speed_mps: float | None = 0.1, seed: int = 0):
+                 approach_speed_mps: float | None = 0.1, push_speed_mps: float = 0.05, push_press_m: float = 0.005,
+                 seed: int = 0):
         positive = dict(speed_mps=speed_mps, control_period_s=control_period_s, z_max_m=z_max_m,
                         z_min_m=z_min_m, pregrasp_height_m=pregrasp_height_m,
                         min_tcp_height_m=min_tcp_height_m, lift_height_m=lift_height_m,
                         release_height_m=release_height_m,
                         gripper_speed_mps=gripper_speed_mps, collision_force_n=collision_force_n,
                         contact_stop_force_n=contact_stop_force_n, settle_timeout_s=settle_timeout_s,
-                        workspace_half_xy_m=workspace_half_xy_m)
+                        workspace_half_xy_m=workspace_half_xy_m, push_speed_mps=push_speed_mps)
         for name, value in positive.items():
             check_positive(f"arm.{name}", value)
         check_below("arm.z_min_m", z_min_m, "arm.z_max_m", z_max_m)
@@ -114,7 +117,7 @@ class PandaArm(Reaching, Grasping, JointMotion):
         check_fraction("arm.acceleration_scale", acceleration_scale)
         check_in_range("arm.max_opening_m", max_opening_m, 0.0, PANDA_MAX_OPENING_M, "m", low_open=True)
         for name, value in dict(start_jitter_m=start_jitter_m, grasp_width_margin_m=grasp_width_margin_m,
-                                wall_clearance_m=wall_clearance_m).items():
+                                wall_clearance_m=wall_clearance_m, push_press_m=push_press_m).items():
             check_nonnegative(f"arm.{name}", value)
         self.speed_mps = float(speed_mps)
         self.control_period_s = float(control_period_s)
@@ -140,6 +143,7 @@ class PandaArm(Reaching, Grasping, JointMotion):
         self.surface_parts = check_choice("arm.surface_parts", surface_parts, SURFACE_PARTS)
         self.approach_speed_mps = None if approach_speed_mps is None else check_positive(
             "arm.approach_speed_mps", approach_speed_mps)
+        self.push_speed_mps, self.push_press_m = float(push_speed_mps), float(push_press_m)
         self.reseed(seed)
         #: Set to a list to record (sim_time_s, camera_xyz, tcp_xyz) after every physics step.
         self.trace: list | None = None

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from mvp_tasks.datatypes import GRASP_REASONS, GraspReason
-from mvp_tasks.experiment.records import NO_GRASP
+from mvp_tasks.experiment.records import NO_GRASP, PUSHED, is_grasp_attempt
 
 
 def wilson_interval(successes: int, attempts: int, z: float = 1.959964) -> tuple[float, float]:
@@ -35,9 +35,10 @@ def summarize(records: list[dict]) -> dict:
 
     An attempt is an executed grasp: a ``NO_GRASP`` record (a reach that executed nothing: its map
     held no cell to pick, or, under the early end, nothing the hand could execute) is counted under
-    that name and in ``reasons``, not in the attempts, the success rate, the times or the viewpoints.
+    that name and in ``reasons``, not in the attempts, the success rate, the times or the viewpoints;
+    so is a push (``PUSHED``, counted as ``pushes``), whose time the next attempt's includes.
     """
-    grasps = [r for r in records if r["reason"] != NO_GRASP]
+    grasps = [r for r in records if is_grasp_attempt(r)]
     n = len(grasps)
     k = sum(bool(r["success"]) for r in grasps)
     times = np.array([r["sim_time_s"] for r in grasps], dtype=float)
@@ -51,7 +52,8 @@ def summarize(records: list[dict]) -> dict:
     return {
         "attempts": n,
         "successes": k,
-        NO_GRASP: len(records) - n,
+        NO_GRASP: sum(r["reason"] == NO_GRASP for r in records),
+        "pushes": sum(r["reason"] == PUSHED for r in records),
         "success_rate": rate,
         "success_rate_ci95": [lo, hi],
         "mean_time_s": mean_time,
@@ -88,7 +90,7 @@ def diagnose(records: list[dict]) -> dict:
     of attempts whose grasp the hand could execute cleanly (``executable``; the others were tried
     anyway, under the paper's protocol), and ``executable_success`` their success rate.
     """
-    records = [r for r in records if r["reason"] != NO_GRASP]
+    records = [r for r in records if is_grasp_attempt(r)]
     n = len(records)
     reasons = {reason: 0 for reason in ATTEMPT_REASONS}
     for r in records:

@@ -8,6 +8,9 @@ An attempt is three steps:
 2. **choose**: of the map's ranked grasps, the first the hand can execute (``arm.clearance``:
    it clears the walls and the observed surface), or why there is none;
 3. **execute**: the arm executes that choice as it is; a failed grasp goes into the failure map.
+   With ``recovery="push"`` (beyond the paper), a choice the hand cannot execute, or one where
+   the last attempts failed, is pushed free instead (``arm.push_planning``), when the hand
+   clears a push: a record of its own (``PUSHED``), its time added to the next attempt's.
 
 A pile ends when the bin is empty, after ``max_attempts`` attempts or
 ``max_consecutive_failures`` failures in a row (the paper: until the bin is empty); without
@@ -28,12 +31,13 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from mvp_tasks.datatypes import ExecutableChoice, GraspOutcome
+from mvp_tasks.datatypes import ExecutableChoice, GraspOutcome, PushChoice
 from mvp_tasks.experiment.judge import match_ground_truth, wall_margin_m
 from mvp_tasks.experiment.leftovers import left_in_bin
 from mvp_tasks.experiment.observation import to_world
 from mvp_tasks.experiment.records import (
     NO_GRASP,
+    PUSHED,
     AttemptKey,
     AttemptRecord,
     Execution,
@@ -43,6 +47,7 @@ from mvp_tasks.experiment.records import (
     Reach,
     ReachEnd,
     grasp_json,
+    is_grasp_attempt,
 )
 from mvp_tasks.experiment.results import ResumableRun
 from mvp_tasks.experiment.settings import ExperimentSettings
@@ -159,13 +164,57 @@ def execute(world: PickWorld, choice: ExecutableChoice) -> tuple[GraspOutcome, E
     return outcome, execution
 
 
-def run_attempt(world: PickWorld, settings: ExperimentSettings, key: AttemptKey, video=None) -> AttemptRecord:
-    """One attempt: reach, choose, execute; its record."""
+def wants_push(settings: ExperimentSettings, choice: ExecutableChoice | None, history: list[dict]) -> bool:
+    """Whether ``recovery="push"`` pushes instead of executing ``choice``: it is not executable,
+    or the last ``push_after_failures`` records of the pile (``history``) are failed grasps
+    within ``push_failure_radius_m`` of it; never right after a push."""
+    if settings.recovery != "push" or choice is None or (history and history[-1]["reason"] == PUSHED):
+        return False
+    if not choice.executable:
+        return True
+    recent = history[-settings.push_after_failures:]
+    return len(recent) == settings.push_after_failures and all(
+        is_grasp_attempt(r) and not r["success"] and r.get("grasp") is not None
+        and np.linalg.norm(np.asarray(r["grasp"]["center_xyz"][:2]) - choice.grasp.center_xyz[:2])
+        <= settings.push_failure_radius_m for r in recent)
+
+
+def push(world: PickWorld, choice: PushChoice) -> dict:
+    """The arm pushes; what the push record keeps of it (the choice, how it ended, what moved)."""
+    before = world.bins.object_poses()[:, :3]
+    truth = world.ground_truth
+    target = None if truth is None else truth.object_under(choice.start_xy)
+    outcome = world.arm.push(choice)
+    moved = np.linalg.norm(world.bins.object_poses()[:, :2] - before[:, :2], axis=1)
+    return {**choice.to_json(), "status": outcome.status, "touched": outcome.touched,
+            "target_object": _object_name(world, target),
+            "target_moved_m": None if target is None else round(float(moved[target]), 4),
+            "objects_moved": int(np.sum(moved > 0.01)),
+            "peak_fixture_force_n": round(float(outcome.peak_fixture_force_n), 1),
+            "struck_link": outcome.struck_link or None, "struck_fixture": outcome.struck_fixture or None,
+            "detail": outcome.detail, "time_s": float(outcome.sim_time_s + outcome.retreat_time_s)}
+
+
+def run_attempt(world: PickWorld, settings: ExperimentSettings, key: AttemptKey, video=None,
+                history: list[dict] | None = None) -> AttemptRecord:
+    """One attempt: reach, choose, execute (or push); its record. ``history``: the pile's records so
+    far, for the push (``wants_push``) and the time a push before it adds."""
+    history = history or []
     wall_start = time.perf_counter()
     fates_before = world.bins.object_fates()
     path = reach(world, settings, video)
     choice, not_executed = choose(world, settings)
-    if not_executed is not None:
+    chosen_push = None
+    if wants_push(settings, choice, history):
+        field = world.arm.height_field(world.grasp_map.mean_height(), world.grasp_map.spec)
+        chosen_push = world.arm.choose_push(field, choice.grasp.center_xyz[:2], settings.push_distance_m)
+    pushed_before = float(history[-1]["push"]["time_s"]) if history and history[-1]["reason"] == PUSHED else 0.0
+    if chosen_push is not None:
+        grasp, done = choice.grasp, push(world, chosen_push)
+        record = AttemptRecord(key, path, False, PUSHED, done["time_s"], 0.0, float(grasp.quality),
+                               float(grasp.entropy), grasp_json(grasp.center_xyz, grasp.angle_rad, grasp.width_m),
+                               done["detail"], push=done)
+    elif not_executed is not None:
         grasp = None if choice is None else choice.grasp
         record = AttemptRecord(key, path, False, NO_GRASP, float(world.arm.sim_time_s), 0.0,
                                None if grasp is None else grasp.quality, None if grasp is None else grasp.entropy,
@@ -173,10 +222,11 @@ def run_attempt(world: PickWorld, settings: ExperimentSettings, key: AttemptKey,
     else:
         grasp, judgement = choice.grasp, judge(world, settings, choice)
         outcome, execution = execute(world, choice)
-        record = AttemptRecord(key, path, bool(outcome.success), str(outcome.reason), float(outcome.sim_time_s),
-                               float(outcome.transport_time_s), float(grasp.quality), float(grasp.entropy),
+        record = AttemptRecord(key, path, bool(outcome.success), str(outcome.reason),
+                               float(outcome.sim_time_s) + pushed_before, float(outcome.transport_time_s),
+                               float(grasp.quality), float(grasp.entropy),
                                grasp_json(grasp.center_xyz, grasp.angle_rad, grasp.width_m), outcome.detail,
-                               judgement, execution)
+                               judgement, execution, push_time_s=pushed_before)
     if video is not None:
         video.add(world.env, None)
     delivered, escaped = fate_changes(fates_before, world.bins.object_fates())
@@ -198,18 +248,23 @@ def run_pile(world: PickWorld, settings: ExperimentSettings, pile: int, add_atte
     world.grasp_map.reset(keep_failures=False)
     objects = bins.count_objects_in_bin()
     max_attempts = settings.max_attempts or 2 * max(bins.object_count, 1)
-    failures, attempt, end = 0, 0, PileEnd.MAX_ATTEMPTS
+    failures, grasps, end = 0, 0, PileEnd.MAX_ATTEMPTS
+    history: list[dict] = []
     video = _pile_video(settings, video_dir, pile)
     try:
-        while attempt < max_attempts:
+        while grasps < max_attempts:
             if (in_bin := bins.count_objects_in_bin()) == 0:
                 end = PileEnd.BIN_EMPTY
                 break
-            record = run_attempt(world, settings, AttemptKey(pile, seed, attempt, in_bin), video).to_json()
+            record = run_attempt(world, settings, AttemptKey(pile, seed, len(history), in_bin), video,
+                                 history).to_json()
+            history.append(record)
             new = add_attempt(record)
             if on_record is not None:
                 on_record(record, new)
-            attempt += 1
+            if record["reason"] == PUSHED:
+                continue
+            grasps += 1
             if record["reason"] == NO_GRASP and not settings.attempt_unexecutable:
                 end = PileEnd.NO_GRASP
                 break
@@ -221,7 +276,8 @@ def run_pile(world: PickWorld, settings: ExperimentSettings, pile: int, add_atte
         if video is not None:
             video.close()
     fates = bins.object_fates()
-    return {"pile": pile, "pile_seed": seed, "objects": objects, "attempts": attempt, "end": str(end),
+    return {"pile": pile, "pile_seed": seed, "objects": objects, "attempts": grasps,
+            "pushes": sum(r["reason"] == PUSHED for r in history), "end": str(end),
             "objects_left": bins.count_objects_in_bin(), "picked": bins.count_objects_in_drop_bin(),
             "fate_counts": fate_counts(fates), "fates": fates, "left": left_in_bin(world, settings),
             "materials": bins.object_materials()}

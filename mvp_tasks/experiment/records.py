@@ -18,8 +18,16 @@ from mvp_tasks.datatypes import GRASP_REASONS
 #: The reason of an attempt that executed nothing: no candidate was left to execute (see
 #: ``NotExecuted`` for why). Not an attempt in the success rate (``metrics.summarize``).
 NO_GRASP = "no_grasp"
-#: Every value ``AttemptRecord.reason`` takes: an executed grasp's outcome, or ``NO_GRASP``.
-ATTEMPT_REASONS = (*GRASP_REASONS, NO_GRASP)
+#: The reason of a push made instead of a grasp (``experiment.recovery=push``): not an attempt;
+#: its time counts toward the next attempt's (``push_time_s``).
+PUSHED = "pushed"
+#: Every value ``AttemptRecord.reason`` takes: an executed grasp's outcome, ``NO_GRASP`` or ``PUSHED``.
+ATTEMPT_REASONS = (*GRASP_REASONS, NO_GRASP, PUSHED)
+
+
+def is_grasp_attempt(record: dict) -> bool:
+    """Whether a record is an attempt of the success rate: an executed grasp, not ``NO_GRASP`` or ``PUSHED``."""
+    return record["reason"] not in (NO_GRASP, PUSHED)
 
 
 class NotExecuted(StrEnum):
@@ -114,7 +122,9 @@ class AttemptRecord:
     angle and width (None when nothing was executed); ``judgement`` and ``execution``: None where
     they do not apply (no ground truth; nothing executed); ``delivered``: the objects the drop bin
     gained during the attempt, and ``escaped``: those that were in a bin before it and are out of
-    both after it, with where they are (``fates.Fate``)."""
+    both after it, with where they are (``fates.Fate``); ``push``: what a ``PUSHED`` record's
+    push did (``arm.push_planning.PushChoice.to_json`` and how it ended), and ``push_time_s``: the
+    push (reach, drag and retreat) before this attempt, included in ``sim_time_s``."""
 
     key: AttemptKey
     reach: Reach
@@ -130,6 +140,8 @@ class AttemptRecord:
     execution: Execution | None = None
     delivered: tuple[str, ...] = ()
     escaped: dict[str, str] = field(default_factory=dict)
+    push: dict | None = None
+    push_time_s: float = 0.0
     wall_time_s: float = field(default=0.0, compare=False)
 
     def __post_init__(self) -> None:
@@ -152,6 +164,10 @@ class AttemptRecord:
             executed = vars(self.execution).copy()
             held = executed.pop("held_object")
             out.update(executed, detail=self.detail, held_object=held)
+        if self.push is not None:
+            out["push"] = self.push
+        if self.push_time_s:
+            out["push_time_s"] = self.push_time_s
         out.update(delivered=list(self.delivered), escaped=dict(self.escaped), wall_time_s=self.wall_time_s)
         return out
 

@@ -6,6 +6,9 @@ import csv
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
+from mvp_tasks.datatypes import PUSH_STATUSES, PUSH_WAYS
 from mvp_tasks.experiment.archive import RunFiles, load_runs
 from mvp_tasks.experiment.metrics import (
     ATTEMPT_REASONS,
@@ -17,7 +20,7 @@ from mvp_tasks.experiment.metrics import (
     summarize,
 )
 from mvp_tasks.experiment.paper import PAPER_TABLE_II
-from mvp_tasks.experiment.records import NO_GRASP
+from mvp_tasks.experiment.records import NO_GRASP, PUSHED, is_grasp_attempt
 from mvp_tasks.experiment.rows import RowKey
 from mvp_tasks.experiment.statistics import (
     cleared_counts,
@@ -252,20 +255,23 @@ def _left_lines(runs: list[Run]) -> list[str]:
 
 def material_rows(runs: list[Run]) -> list[dict]:
     """Per row whose piles record their objects' materials, and per material present: the attempts
-    aimed at an object of it (``target_object``) and their successes, and its objects in the
-    finished piles and how many were delivered (``fates``)."""
+    aimed at an object of it (``target_object``), their successes and, of the judged ones, how many
+    matched a ground-truth grasp (``valid``), and its objects in the finished piles and how many
+    were delivered (``fates``)."""
     rows = []
     for run in runs:
         if not run.piles or not all("materials" in p and "fates" in p for p in run.piles):
             continue
         of_pile = {p["pile"]: p["materials"] for p in run.piles}
         for material in MATERIALS:
-            aimed = [r for r in run.records if r["pile"] in of_pile and r["reason"] != NO_GRASP
+            aimed = [r for r in run.records if r["pile"] in of_pile and is_grasp_attempt(r)
                      and of_pile[r["pile"]].get(r.get("target_object")) == material]
             objects = [f for p in run.piles for name, f in p["fates"].items() if p["materials"].get(name) == material]
+            judged = [r for r in aimed if r.get("grasp_valid") is not None]
             if aimed or objects:
                 rows.append({"configuration": run.label, "material": material, "attempts": len(aimed),
-                             "successes": sum(bool(r["success"]) for r in aimed), "objects": len(objects),
+                             "successes": sum(bool(r["success"]) for r in aimed), "judged": len(judged),
+                             "valid": sum(bool(r["grasp_valid"]) for r in judged), "objects": len(objects),
                              "delivered": sum(f == "delivered" for f in objects)})
     return rows
 
@@ -275,14 +281,56 @@ def _material_lines(runs: list[Run]) -> list[str]:
     if not rows:
         return []
     lines = ["", "**By material** (attempts aimed at an object of each material, by the object under the grasp's "
-             "centre, and the objects of each material delivered by the piles' ends):", "",
-             "| Configuration | Material | Attempts | Success (%) | Objects | Delivered (%) |",
-             "|---|---|---:|---:|---:|---:|"]
+             "centre, the share of the judged ones that match a ground-truth grasp, and the objects of each material "
+             "delivered by the piles' ends):", "",
+             "| Configuration | Material | Attempts | Success (%) | Valid (%) | Objects | Delivered (%) |",
+             "|---|---|---:|---:|---:|---:|---:|"]
     for r in rows:
         success = _fmt(100 * r["successes"] / r["attempts"]) if r["attempts"] else "-"
+        valid = _fmt(100 * r["valid"] / r["judged"]) if r["judged"] else "-"
         delivered = _fmt(100 * r["delivered"] / r["objects"]) if r["objects"] else "-"
-        lines.append(f"| {r['configuration']} | {r['material']} | {r['attempts']} | {success} | {r['objects']} | "
-                     f"{delivered} |")
+        lines.append(f"| {r['configuration']} | {r['material']} | {r['attempts']} | {success} | {valid} | "
+                     f"{r['objects']} | {delivered} |")
+    return lines
+
+
+def push_rows(runs: list[Run]) -> list[dict]:
+    """Per row that pushed (``experiment.recovery=push``): its pushes, how they ended and why they
+    went the way they went, how far their target moved (median), their mean time, and the grasp
+    attempts that came right after one, with their successes."""
+    rows = []
+    for run in runs:
+        records = sorted(run.records, key=lambda r: (r["pile"], r["attempt"]))
+        pushes = [r for r in records if r["reason"] == PUSHED]
+        if not pushes:
+            continue
+        after = [b for a, b in zip(records, records[1:]) if a["reason"] == PUSHED and b["pile"] == a["pile"]
+                 and is_grasp_attempt(b)]
+        moved = [r["push"]["target_moved_m"] for r in pushes if r["push"].get("target_moved_m") is not None]
+        rows.append({"configuration": run.label, "pushes": len(pushes),
+                     **{f"push_{status}": sum(r["push"]["status"] == status for r in pushes) for status in PUSH_STATUSES},
+                     **{f"push_{why}": sum(r["push"]["why"] == why for r in pushes) for why in PUSH_WAYS},
+                     "target_moved_cm": 100 * float(np.median(moved)) if moved else float("nan"),
+                     "push_time_s": float(np.mean([r["push"]["time_s"] for r in pushes])),
+                     "attempts_after": len(after), "successes_after": sum(bool(r["success"]) for r in after)})
+    return rows
+
+
+def _push_lines(runs: list[Run]) -> list[str]:
+    rows = push_rows(runs)
+    if not rows:
+        return []
+    lines = ["", "**Pushes** (beyond the paper: made instead of a grasp the hand could not execute, or after two "
+             "failures in one place; not attempts, their time counted in the next attempt's; moved: the median "
+             "distance the object under the push travelled; after: the grasp attempts right after a push):", "",
+             "| Configuration | Pushes | " + " | ".join(PUSH_STATUSES) + " | " + " | ".join(PUSH_WAYS)
+             + " | Moved (cm) | Time (s) | Attempts after | Success after (%) |",
+             "|---|---:|" + "---:|" * (len(PUSH_STATUSES) + len(PUSH_WAYS) + 4)]
+    for r in rows:
+        success = _fmt(100 * r["successes_after"] / r["attempts_after"]) if r["attempts_after"] else "-"
+        lines.append(f"| {r['configuration']} | {r['pushes']} | "
+                     + " | ".join(str(r[f"push_{k}"]) for k in (*PUSH_STATUSES, *PUSH_WAYS))
+                     + f" | {r['target_moved_cm']:.1f} | {r['push_time_s']:.1f} | {r['attempts_after']} | {success} |")
     return lines
 
 
@@ -347,7 +395,7 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
         cells += [str(d["judged"]), _fmt(d["grasp_valid_pct"]), _fmt(d["valid_but_failed_pct"]),
                   _fmt(d["executable_pct"]), _fmt(d["executable_success_pct"])]
         lines.append(f"| {r['configuration']} | " + " | ".join(cells) + " |")
-    lines += _fate_lines(runs) + _left_lines(runs) + _material_lines(runs)
+    lines += _fate_lines(runs) + _left_lines(runs) + _material_lines(runs) + _push_lines(runs)
     _write_csv(out_dir / "fates.csv", FATE_COLUMNS, fate_rows(runs))
     md_path.write_text("\n".join(lines) + "\n")
     return md_path, csv_path

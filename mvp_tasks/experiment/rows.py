@@ -3,6 +3,8 @@ its label (display text only) and its place in the table.
 
     RowKey.of(config)          # the row of a run's resolved config
     RowKey.mvp(0.2).label      # 'MVP, gamma = 0.2'
+    RowKey.mvp(0.2, recovery="push").label
+                               # 'MVP, gamma = 0.2 + push'
     RowKey.single_view(perception="oracle", variant=GRID_MAP).label
                                # 'Single viewpoint, grid map, oracle perception'
 
@@ -39,6 +41,7 @@ class RowKey:
     views: int | None = None  #: ``FixedSpiralPolicy``'s ``n_views`` (None: not the fixed spiral)
     variant: str | None = None  #: ``GRID_MAP``: the single view grasped from the grid map
     perception: str = "ggcnn"  #: ``"ggcnn"``, ``"oracle"`` or another detector's class name
+    recovery: str = "none"  #: ``experiment.recovery``: ``"push"`` rows are beyond the paper
 
     @classmethod
     def of(cls, config: dict) -> RowKey:
@@ -47,26 +50,27 @@ class RowKey:
         name = _class_name(controller.get("_target_", "?"))
         detector = _class_name((config.get("perception") or {}).get("_target_", ""))
         perception = _PERCEPTION.get(detector, detector)
+        recovery = str((config.get("experiment") or {}).get("recovery", "none"))
         if name == "MVPPolicy":
             gamma = float(controller.get("gamma", float("nan")))
-            return cls(name, gamma=None if gamma != gamma else gamma, perception=perception)
+            return cls(name, gamma=None if gamma != gamma else gamma, perception=perception, recovery=recovery)
         if name == "FixedSpiralPolicy":
-            return cls(name, views=int(controller.get("n_views", 0)), perception=perception)
+            return cls(name, views=int(controller.get("n_views", 0)), perception=perception, recovery=recovery)
         grid_map = _class_name((config.get("map") or {}).get("_target_", "")) == "GridMap"
         variant = GRID_MAP if name == "SingleViewPolicy" and grid_map else None
-        return cls(name, variant=variant, perception=perception)
+        return cls(name, variant=variant, perception=perception, recovery=recovery)
 
     @classmethod
-    def mvp(cls, gamma: float, perception: str = "ggcnn") -> RowKey:
-        return cls("MVPPolicy", gamma=float(gamma), perception=perception)
+    def mvp(cls, gamma: float, perception: str = "ggcnn", recovery: str = "none") -> RowKey:
+        return cls("MVPPolicy", gamma=float(gamma), perception=perception, recovery=recovery)
 
     @classmethod
     def fixed(cls, views: int, perception: str = "ggcnn") -> RowKey:
         return cls("FixedSpiralPolicy", views=int(views), perception=perception)
 
     @classmethod
-    def single_view(cls, perception: str = "ggcnn", variant: str | None = None) -> RowKey:
-        return cls("SingleViewPolicy", variant=variant, perception=perception)
+    def single_view(cls, perception: str = "ggcnn", variant: str | None = None, recovery: str = "none") -> RowKey:
+        return cls("SingleViewPolicy", variant=variant, perception=perception, recovery=recovery)
 
     @classmethod
     def no_exploration(cls, perception: str = "ggcnn") -> RowKey:
@@ -87,7 +91,8 @@ class RowKey:
             label = f"Fixed data collection, {self.views or 0} views"
         else:
             label = _PRETTY.get(self.controller, self.controller)
-        return f"{label}, oracle perception" if self.perception == "oracle" else label
+        label = f"{label}, oracle perception" if self.perception == "oracle" else label
+        return label if self.recovery == "none" else f"{label} + {self.recovery}"
 
     @property
     def sort_key(self) -> tuple:
@@ -100,4 +105,5 @@ class RowKey:
             key = (_ORDER[self.controller], self.views or 0)
         else:
             key = (_ORDER.get(self.controller, 9), 0)
-        return (-1, *key) if self.perception == "oracle" else key
+        key = (-1, *key) if self.perception == "oracle" else key
+        return key if self.recovery == "none" else (9, *key)  # rows beyond the paper come last

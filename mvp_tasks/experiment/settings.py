@@ -6,7 +6,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mvp_tasks.validation import check_bool, check_in_range, check_int, check_optional_int
+from mvp_tasks.validation import (
+    check_bool,
+    check_choice,
+    check_in_range,
+    check_int,
+    check_optional_int,
+)
+
+#: What the pick loop does when no grasp is left (``experiment.recovery``): nothing beyond the
+#: paper's protocol, or a push (``arm.push_planning``).
+RECOVERIES = ("none", "push")
 
 
 @dataclass
@@ -28,6 +38,10 @@ class ExperimentSettings:
     settled pile (``grasp_valid`` in the record; about 1 s per attempt). ``align_wrist``: while
     reaching, the camera turns about the vertical at 1 rad/s per radian of the fingers' yaw error
     to the map's best grasp (the authors' code), so the hand arrives aligned with it.
+    ``recovery="push"`` (beyond the paper): when the chosen grasp is not executable, or the last
+    ``push_after_failures`` attempts failed within ``push_failure_radius_m`` of it, the arm drags
+    the object there ``push_distance_m`` instead (``arm.push_planning``), if the hand clears a
+    push; never twice in a row. A push is not an attempt; its time counts toward the next one's.
     """
 
     piles: int = 1
@@ -45,6 +59,10 @@ class ExperimentSettings:
     judge_grasps: bool = False
     record_video: bool = False
     torch_threads: int = 1
+    recovery: str = "none"
+    push_distance_m: float = 0.08
+    push_after_failures: int = 2
+    push_failure_radius_m: float = 0.03
 
     def __post_init__(self) -> None:
         for name in ("piles", "pile_start", "seed", "max_consecutive_failures", "max_reach_steps",
@@ -56,6 +74,10 @@ class ExperimentSettings:
         check_in_range("experiment.min_grip_depth_m", self.min_grip_depth_m, 0.0, 0.1, "m")
         for name in ("align_wrist", "attempt_unexecutable", "judge_grasps", "record_video"):
             check_bool(f"experiment.{name}", getattr(self, name))
+        check_choice("experiment.recovery", self.recovery, RECOVERIES)
+        check_in_range("experiment.push_distance_m", self.push_distance_m, 0.0, 0.2, "m", low_open=True)
+        check_int("experiment.push_after_failures", self.push_after_failures, 1)
+        check_in_range("experiment.push_failure_radius_m", self.push_failure_radius_m, 0.0, 0.3, "m")
 
     @property
     def pile_indices(self) -> range:

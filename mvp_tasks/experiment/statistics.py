@@ -3,7 +3,7 @@
 Every figure here resamples whole piles (a seeded bootstrap): the success rate of a row, the
 paired difference between two rows on the same piles, and the slope of time per pick against
 the objects in the bin (the paper's Fig. 6). Records are attempt records as in
-``results.jsonl``; ``NO_GRASP`` records are not attempts (``metrics.summarize``). numpy only.
+``results.jsonl``; ``NO_GRASP`` and ``PUSHED`` records are not attempts (``metrics.summarize``). numpy only.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mvp_tasks.experiment.records import NO_GRASP
+from mvp_tasks.experiment.records import is_grasp_attempt
 
 #: Bootstrap resamples of the piles, and the stream they are drawn from.
 BOOTSTRAP_SAMPLES = 10_000
@@ -40,7 +40,7 @@ def pile_counts(records: list[dict]) -> dict[int, tuple[int, int]]:
     """Per pile: (successes, attempts), attempts being executed grasps."""
     counts: dict[int, list[int]] = {}
     for r in records:
-        if r["reason"] == NO_GRASP:
+        if not is_grasp_attempt(r):
             continue
         c = counts.setdefault(int(r["pile"]), [0, 0])
         c[0] += bool(r["success"])
@@ -123,7 +123,7 @@ def time_slope(records: list[dict], samples: int = 2_000, seed: int = BOOTSTRAP_
     makes from 1 object to 20, (t(20) - t(1)) / t(1) (the paper: +20 %)."""
     by_pile: dict[int, list[tuple[float, float]]] = {}
     for r in records:
-        if r["reason"] != NO_GRASP:
+        if is_grasp_attempt(r):
             by_pile.setdefault(int(r["pile"]), []).append((float(r["objects_in_bin"]), float(r["sim_time_s"])))
     piles = [np.array(v) for _, v in sorted(by_pile.items())]
     nan = Estimate(float("nan"), float("nan"), float("nan"), len(piles), level)

@@ -47,6 +47,8 @@ def test_every_table2_variant_sets_its_controller(variant):
     if variant.startswith("oracle_"):
         assert cfg.perception._target_.endswith("OracleGraspPredictor")
         variant = variant[len("oracle_"):]
+    assert cfg.experiment.recovery == ("push" if variant.endswith("_push") else "none")
+    variant = variant.removesuffix("_push")
     if variant.startswith("mvp_g"):
         assert target == "MVPPolicy"
         assert cfg.controller.gamma == pytest.approx(int(variant[5:]) / 100)
@@ -72,7 +74,7 @@ def test_table2_preset_sweeps_every_row_in_parallel():
     cfg = _compose(["experiment=table2"], hydra_config=True)
     assert cfg.hydra.mode.name == "MULTIRUN"
     rows = cfg.hydra.sweeper.params.variant.split(",")
-    ablations = ("single_view_map", "oracle_single_view_map", "oracle_mvp_g020")
+    ablations = ("single_view_map", "oracle_single_view_map", "oracle_mvp_g020", "mvp_g020_push", "single_view_push")
     assert sorted(rows) == [v for v in _options("variant") if v not in ablations]  # the paper's 13 rows
     assert cfg.experiment.piles >= 2
     assert "joblib" in cfg.hydra.launcher._target_.lower()

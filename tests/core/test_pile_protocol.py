@@ -5,9 +5,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mvp_tasks.datatypes import ExecutableChoice, GraspOutcome, GridSpec, HeightField, YawOption
+from mvp_tasks.datatypes import (
+    ExecutableChoice,
+    GraspOutcome,
+    GridSpec,
+    HeightField,
+    PushChoice,
+    PushOutcome,
+    YawOption,
+)
 from mvp_tasks.experiment.pick_loop import PickWorld, run_pile
-from mvp_tasks.experiment.records import NO_GRASP, PileEnd
+from mvp_tasks.experiment.records import NO_GRASP, PUSHED, PileEnd
 from mvp_tasks.experiment.settings import ExperimentSettings
 from mvp_tasks.interfaces import Grasp
 
@@ -38,6 +46,9 @@ class Bins:
     def object_fates(self) -> dict[str, str]:
         return dict(self.fates)
 
+    def object_poses(self) -> np.ndarray:
+        return np.zeros((self.object_count, 7))
+
     def object_materials(self) -> dict[str, str]:
         return dict.fromkeys(self.fates, "matte") | {"object_0": "black"}
 
@@ -56,9 +67,10 @@ class Arm:
     speed_mps, control_period_s, camera_xyz, sim_time_s = 0.1, 0.1, np.array([0.0, 0.0, 0.5]), 1.0
 
     def __init__(self, bins: Bins, executable: bool, has_cell: bool = True, successes: int = 0,
-                 side_effect: tuple[str, int] | None = None):
+                 side_effect: tuple[str, int] | None = None, pushable: bool = True):
         self.bins, self.executable, self.has_cell, self.successes = bins, executable, has_cell, successes
         self.executed, self.side_effect = 0, side_effect  # the first grasp also moves (fate, count) objects
+        self.pushable, self.pushes = pushable, 0  # a push, when asked for, is possible; how many were made
 
     def reseed(self, seed): pass
     def move_to_start(self): pass
@@ -80,6 +92,16 @@ class Arm:
             self.bins.move("delivered")
             return GraspOutcome("success", 2.0, object_index=0)
         return GraspOutcome("missed", 2.0)
+
+
+    def choose_push(self, field, xy, distance_m):
+        if not self.pushable:
+            return None
+        return PushChoice(np.asarray(xy), np.array([1.0, 0.0]), distance_m, 0.03, np.pi / 2, "open")
+
+    def push(self, choice):
+        self.pushes += 1
+        return PushOutcome("done", 1.5, 0.5, touched=True)
 
 
 class Map:
@@ -160,3 +182,26 @@ def test_every_object_is_accounted_for_and_each_attempt_says_what_it_moved():
 def test_an_attempt_that_delivers_two_objects_says_so():
     _, records, _ = _pile({"executable": True, "successes": 1, "side_effect": ("delivered", 1)}, objects=3)
     assert records[0]["success"] and records[0]["delivered"] == ["object_0", "object_1"]
+
+
+def test_a_push_replaces_an_unexecutable_grasp_once_and_its_time_joins_the_next_attempt():
+    summary, records, arm = _pile({"executable": False}, recovery="push")
+    reasons = [r["reason"] for r in records]
+    assert reasons == [PUSHED, "missed"] * 5  # never two pushes in a row; a push is not a failure
+    assert summary["end"] == PileEnd.CONSECUTIVE_FAILURES and summary["attempts"] == 5 and summary["pushes"] == 5
+    assert arm.pushes == 5 and arm.executed == 5
+    push = records[0]
+    assert push["push"]["status"] == "done" and push["push"]["why"] == "open" and push["push"]["time_s"] == 2.0
+    assert push["sim_time_s"] == 2.0 and "executable" not in push
+    assert records[1]["push_time_s"] == 2.0 and records[1]["sim_time_s"] == 4.0  # 2 s of grasp + the push
+
+
+def test_without_a_push_the_hand_clears_the_protocol_goes_on_as_the_papers():
+    summary, records, arm = _pile({"executable": False, "pushable": False}, recovery="push")
+    assert [r["reason"] for r in records] == ["missed"] * 5 and arm.pushes == 0 and summary["pushes"] == 0
+
+
+def test_an_executable_grasp_is_pushed_after_failing_twice_in_the_same_place():
+    summary, records, arm = _pile({"executable": True}, recovery="push", push_after_failures=2)
+    assert [r["reason"] for r in records][:5] == ["missed", "missed", PUSHED, "missed", "missed"]
+    assert summary["attempts"] == 5 and arm.executed == 5

@@ -59,7 +59,7 @@ def test_an_executed_record_lists_the_judgement_then_the_outcome_then_the_execut
 
 
 def test_reasons_are_spelled_once_and_checked():
-    assert ATTEMPT_REASONS == (*GRASP_REASONS, "no_grasp")
+    assert ATTEMPT_REASONS == (*GRASP_REASONS, "no_grasp", "pushed")
     assert PileEnd.NO_GRASP == NO_GRASP
     assert ReachEnd.stopped("joint_limit") == "reach_stopped:joint_limit"
     with pytest.raises(ValueError, match="AttemptRecord.reason must be one of"):

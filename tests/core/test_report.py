@@ -256,6 +256,7 @@ def test_attempts_and_deliveries_are_counted_by_material(tmp_path):
 
     run = _run("/o/sv", [0])  # attempt 0 succeeds, attempt 1 misses
     run.records[0]["target_object"], run.records[1]["target_object"] = "cup", "box"
+    run.records[0]["grasp_valid"] = True
     run.piles[0].update(materials={"cup": "transparent", "box": "matte"},
                         fates={"cup": "delivered", "box": "in_bin"})
     rows = {r["material"]: r for r in material_rows([run])}
@@ -264,4 +265,23 @@ def test_attempts_and_deliveries_are_counted_by_material(tmp_path):
         1, 1, 1)
     assert (rows["matte"]["attempts"], rows["matte"]["successes"], rows["matte"]["objects"]) == (1, 0, 1)
     md, _ = write_table([run], tmp_path)
-    assert "| Single viewpoint | transparent | 1 | 100 | 1 | 100 |" in md.read_text()
+    assert rows["transparent"]["valid"] == rows["transparent"]["judged"] == 1 and rows["matte"]["judged"] == 0
+    assert "| Single viewpoint | transparent | 1 | 100 | 100 | 1 | 100 |" in md.read_text()
+    assert "| Single viewpoint | matte | 1 | 0 | - | 1 | 0 |" in md.read_text()
+
+
+def test_pushes_are_reported_with_the_attempts_after_them_and_are_not_attempts(tmp_path):
+    from mvp_tasks.experiment.report import push_rows, write_table
+
+    run = _run("/o/push", [0], key=RowKey.single_view(recovery="push"), label="Single viewpoint + push")
+    push = {"status": "done", "why": "wall", "target_moved_m": 0.05, "time_s": 4.0}
+    run.records.insert(0, {**run.records[0], "attempt": 0, "success": False, "reason": "pushed", "push": push})
+    for attempt, r in enumerate(run.records):
+        r["attempt"] = attempt
+    assert run.summary["attempts"] == 2 and run.summary["pushes"] == 1 and run.summary["success_rate"] == 0.5
+    (row,) = push_rows([run, _run("/o/sv", [0])])  # a row without pushes has no line
+    assert (row["pushes"], row["push_done"], row["push_wall"], row["attempts_after"], row["successes_after"]) == (
+        1, 1, 1, 1, 1)
+    assert row["target_moved_cm"] == pytest.approx(5.0) and row["push_time_s"] == 4.0
+    md, _ = write_table([run], tmp_path)
+    assert "| Single viewpoint + push | 1 | 1 | 0 | 0 | 0 | 1 | 0 | 0 | 0 | 5.0 | 4.0 | 1 | 100 |" in md.read_text()
