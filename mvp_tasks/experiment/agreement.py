@@ -4,16 +4,20 @@ reference row's pile-bootstrap 95 % intervals: over all the reference's piles, a
 piles the rerun ran. A rerun on another kind of CPU, or at another precision, runs other piles
 in effect (a pile diverges at the first grasp any rounding moves), so agreement means falling
 inside those intervals, not equality. And how the camera moved in each row, beside the
-reference's on the same piles and the paper's viewpoints.
+reference's on the same piles and the paper's viewpoints; and, where the rerun's piles record
+their objects' materials, each material's attempts and deliveries in both, the reference's
+objects classed by the rerun's materials (the same piles hold the same objects, whatever they
+look like).
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 from mvp_tasks.experiment.metrics import reach_statistics, summarize
 from mvp_tasks.experiment.paper import PAPER_TABLE_II
-from mvp_tasks.experiment.report import Run
+from mvp_tasks.experiment.report import Run, material_rows
 from mvp_tasks.experiment.statistics import (
     Estimate,
     cleared_counts,
@@ -103,6 +107,56 @@ def _camera_lines(runs: list[Run], reference: list[Run]) -> list[str]:
     return lines
 
 
+def material_agreement_rows(runs: list[Run], reference: list[Run]) -> list[dict]:
+    """Per run whose piles record materials and that the reference also has, and per material:
+    ``report.material_rows`` of the run and of the reference on the same piles, the reference's
+    objects classed by the run's materials (its deliveries from its fates, or, for piles recorded
+    before them, from the objects its successes held)."""
+    rows = []
+    for run, ref, _ in _matched(runs, reference):
+        materials = {p["pile"]: p["materials"] for p in run.piles if "materials" in p}
+        if len(materials) < len(run.piles):
+            continue
+        ref_piles = []
+        for p in ref.piles:
+            if p["pile"] not in materials:
+                continue
+            fates = p.get("fates")
+            if fates is None:
+                held = {r.get("held_object") for r in ref.records if r["pile"] == p["pile"] and r["success"]}
+                fates = {name: "delivered" if name in held else "not delivered" for name in materials[p["pile"]]}
+            ref_piles.append({**p, "materials": materials[p["pile"]], "fates": fates})
+        ref_run = replace(ref, records=[r for r in ref.records if r["pile"] in materials], piles=ref_piles)
+        before = {r["material"]: r for r in material_rows([ref_run])}
+        for row in material_rows([run]):
+            rows.append({**row, "reference": before.get(row["material"])})
+    return rows
+
+
+def _material_lines(runs: list[Run], reference: list[Run]) -> list[str]:
+    rows = material_agreement_rows(runs, reference)
+    if not rows:
+        return []
+
+    def pct(k: int, n: int) -> str:
+        return "-" if not n else f"{100 * k / n:.0f}"
+
+    lines = ["", "## By material", "",
+             "Per material, the attempts aimed at its objects (by the object under the grasp's centre), their success "
+             "and the share of the judged ones that match a ground-truth grasp, and its objects delivered: the "
+             "reference's on the same piles, its objects classed by this run's materials, then this run's.", "",
+             "| Configuration | Material | Objects | Attempts, reference | Attempts | Success, reference (%) | Success (%) "
+             "| Valid, reference (%) | Valid (%) | Delivered, reference (%) | Delivered (%) |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        b = r["reference"] or {"attempts": 0, "successes": 0, "judged": 0, "valid": 0, "objects": 0, "delivered": 0}
+        lines.append(f"| {r['configuration']} | {r['material']} | {r['objects']} | {b['attempts']} | {r['attempts']} | "
+                     f"{pct(b['successes'], b['attempts'])} | {pct(r['successes'], r['attempts'])} | "
+                     f"{pct(b['valid'], b['judged'])} | {pct(r['valid'], r['judged'])} | "
+                     f"{pct(b['delivered'], b['objects'])} | {pct(r['delivered'], r['objects'])} |")
+    return lines
+
+
 def write_agreement(runs: list[Run], reference: list[Run], reference_name: str, out_dir: Path) -> Path:
     """``agreement.md`` in ``out_dir``; raises ValueError when no row is in both."""
     rows = agreement_rows(runs, reference)
@@ -125,7 +179,7 @@ def write_agreement(runs: list[Run], reference: list[Run], reference_name: str, 
                       "/".join("yes" if r[f"{name}_inside_{k}"] else "**no**" for k in ("all", "same")),
                       f"{r[f'{name}_difference_pct']:+.1f} ({r[f'{name}_difference_ci95']})"]
         lines.append("| " + " | ".join(cells) + " |")
-    lines += _camera_lines(runs, reference)
+    lines += _camera_lines(runs, reference) + _material_lines(runs, reference)
     path = Path(out_dir) / "agreement.md"
     path.write_text("\n".join(lines) + "\n")
     return path

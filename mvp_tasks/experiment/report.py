@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import csv
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -411,20 +411,23 @@ SLOPE_COLUMNS = ("configuration", "piles", "slope_s_per_object", "slope_ci95_low
 
 
 def comparison_rows(runs: list[Run]) -> list[dict]:
-    """The paper's comparisons present among ``runs``: the paired differences on shared piles of the
-    success rate (per attempt) and of the objects cleared (per object the finished piles started with)."""
+    """The paper's comparisons present among ``runs``, and each row beyond the paper against its
+    row without the push: the paired differences on shared piles of the success rate (per attempt)
+    and of the objects cleared (per object the finished piles started with)."""
     by_key = {run.key: run for run in runs}
+    pairs = [(row, baseline) for row in COMPARED for baseline in BASELINES]
+    pairs += [(key, replace(key, recovery="none")) for key in by_key if key.recovery != "none"]
     rows = []
-    for row in COMPARED:
-        for baseline in BASELINES:
-            if row in by_key and baseline in by_key:
-                a, b = by_key[row], by_key[baseline]
-                d = paired_difference(a.records, b.records)
-                c = paired_ratio_difference(cleared_counts(a.records, a.piles), cleared_counts(b.records, b.piles))
-                rows.append({"row": a.label, "against": b.label, "piles": d.piles, "difference_pct": 100 * d.value,
-                             "ci95_low_pct": 100 * d.low, "ci95_high_pct": 100 * d.high, "cleared_piles": c.piles,
-                             "cleared_difference_pct": 100 * c.value, "cleared_ci95_low_pct": 100 * c.low,
-                             "cleared_ci95_high_pct": 100 * c.high})
+    for row, baseline in pairs:
+        if row not in by_key or baseline not in by_key:
+            continue
+        a, b = by_key[row], by_key[baseline]
+        d = paired_difference(a.records, b.records)
+        c = paired_ratio_difference(cleared_counts(a.records, a.piles), cleared_counts(b.records, b.piles))
+        rows.append({"row": a.label, "against": b.label, "piles": d.piles, "difference_pct": 100 * d.value,
+                     "ci95_low_pct": 100 * d.low, "ci95_high_pct": 100 * d.high, "cleared_piles": c.piles,
+                     "cleared_difference_pct": 100 * c.value, "cleared_ci95_low_pct": 100 * c.low,
+                     "cleared_ci95_high_pct": 100 * c.high})
     return rows
 
 

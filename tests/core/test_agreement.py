@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from mvp_tasks.experiment.agreement import agreement_rows, write_agreement
+from mvp_tasks.experiment.agreement import agreement_rows, material_agreement_rows, write_agreement
 from mvp_tasks.experiment.report import Run
 from mvp_tasks.experiment.rows import RowKey
 
@@ -57,3 +57,20 @@ def test_the_camera_table_sets_each_row_beside_the_reference_on_the_same_piles()
     assert row["reference_viewpoints"] == 2.0 and row["viewpoints"] == 3.0  # the reference on piles 0-1 only
     assert row["reference_edge_pct"] == 50.0 and row["edge_pct"] == 0.0
     assert row["capped_pct"] == 0.0  # straight down is not the capped share
+
+
+def test_the_references_objects_are_classed_by_the_reruns_materials(tmp_path):
+    before = _run(RowKey.single_view(), [[True, False]])  # recorded before fates and materials
+    before.records[0].update(held_object="cup", target_object="cup")
+    before.records[1]["target_object"] = "box"
+    after = _run(RowKey.single_view(), [[False, True]])
+    after.records[0]["target_object"], after.records[1]["target_object"] = "box", "box"
+    after.piles[0].update(materials={"cup": "transparent", "box": "matte"},
+                          fates={"cup": "in_bin", "box": "delivered"})
+    rows = {r["material"]: r for r in material_agreement_rows([after], [before])}
+    assert (rows["transparent"]["attempts"], rows["transparent"]["delivered"]) == (0, 0)
+    ref = rows["transparent"]["reference"]
+    assert (ref["attempts"], ref["successes"], ref["objects"], ref["delivered"]) == (1, 1, 1, 1)
+    assert rows["matte"]["reference"]["delivered"] == 0 and rows["matte"]["delivered"] == 1
+    text = write_agreement([after], [before], "ref", tmp_path).read_text()
+    assert "| Single viewpoint | transparent | 1 | 1 | 0 | 100 | - | - | - | 100 | 0 |" in text

@@ -285,3 +285,14 @@ def test_pushes_are_reported_with_the_attempts_after_them_and_are_not_attempts(t
     assert row["target_moved_cm"] == pytest.approx(5.0) and row["push_time_s"] == 4.0
     md, _ = write_table([run], tmp_path)
     assert "| Single viewpoint + push | 1 | 1 | 0 | 0 | 0 | 1 | 0 | 0 | 0 | 5.0 | 4.0 | 1 | 100 |" in md.read_text()
+
+
+def test_a_row_beyond_the_paper_is_compared_with_its_row_without_the_push():
+    from mvp_tasks.experiment.report import comparison_rows
+
+    pushed = _run("/o/push", [0, 1], key=RowKey.single_view(recovery="push"), label="Single viewpoint + push")
+    pushed.records[1]["success"] = True  # pile 0: 2 of 2 against 1 of 2
+    plain = _run("/o/sv", [0, 1], label="Single viewpoint")
+    (row,) = comparison_rows([plain, pushed])
+    assert (row["row"], row["against"], row["piles"]) == ("Single viewpoint + push", "Single viewpoint", 2)
+    assert row["difference_pct"] == pytest.approx(25.0)
