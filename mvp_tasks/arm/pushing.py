@@ -7,9 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mvp_tasks.arm.kinematics import interpolate_poses
 from mvp_tasks.arm.push_planning import choose_push
-from mvp_tasks.arm.tuning import N_ARM, PATH_STEP_M, PATH_STEP_RAD
 from mvp_tasks.datatypes import HeightField, PushChoice, PushOutcome
 
 #: The fingers' opening while pushing: closed.
@@ -39,13 +37,11 @@ class Pushing:
         T_push[:3, 3] = [*choice.start_xy, choice.tcp_z_m]
         T_pre = T_push.copy()
         T_pre[2, 3] += self.pregrasp_height_m
-        q0 = self._q_full(self._q_cmd)
-        to_pre, result = self._ik_tcp.solve_path(
-            interpolate_poses(self._ik_tcp.forward(q0), T_pre, PATH_STEP_M, PATH_STEP_RAD), q0)
-        if not result.converged:
+        to_pre = self._line(self._ik_tcp, T_pre)
+        if to_pre is None:
             return self._push_outcome("unreachable", "no IK path to above the push")
         try:
-            timed_pre = self._time(to_pre[:, :N_ARM], "pregrasp", self.approach_speed_mps)
+            timed_pre = self._time(to_pre, "pregrasp", self.approach_speed_mps)
         except RuntimeError as error:
             return self._push_outcome("unreachable", str(error))
         if (status := self._run(timed_pre)) != "done":

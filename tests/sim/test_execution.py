@@ -10,14 +10,12 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
+from lone_box import box_vertices, squared_box
 
 import mvp_tasks.tasks  # noqa: F401  (registers ClutterBin-v1)
 from mvp_tasks.arm.panda import PandaArm
 from mvp_tasks.interfaces import Grasp
 from mvp_tasks.sensors.depth import IdealDepth
-
-BOX_SEED = 23  # household_box_001: 5.8 x 4.8 x 3.4 cm
 
 
 @pytest.fixture(scope="module")
@@ -27,27 +25,12 @@ def env():
     env.close()
 
 
-def _footprint(base) -> np.ndarray:
-    pose = base.object_poses()[0]
-    R = Rotation.from_quat(pose[[4, 5, 6, 3]]).as_matrix()
-    return base.object_models[0].visual.vertices @ R.T + pose[:3]
-
-
 def _against_wall(env, axis: int, sign: int) -> np.ndarray:
     """Reset to the lone box and slide it, as it lies, until it touches the wall at ``sign`` along
     world ``axis``, centred along the wall; returns its vertices in the world once settled."""
     base = env.unwrapped
-    env.reset(seed=BOX_SEED)
-    assert base.object_models[0].name.startswith("household_box")
-    pose = base.object_poses()[0]
-    # turn it about the vertical so that its sides line up with the walls (the smallest box around it)
-    v = _footprint(base)[:, :2] - pose[:2]
-    turns = np.radians(np.arange(0.0, 90.0, 0.5))
-    areas = [np.prod(np.ptp(v @ Rotation.from_euler("z", t).as_matrix()[:2, :2].T, axis=0)) for t in turns]
-    turned = Rotation.from_euler("z", turns[int(np.argmin(areas))]) * Rotation.from_quat(pose[[4, 5, 6, 3]])
-    pose[3:] = np.roll(turned.as_quat(), 1)
-    base._set_pose(base.objects[0], list(pose[:3]), list(pose[3:]))
-    v = _footprint(base)
+    pose = squared_box(env)
+    v = box_vertices(base)
     shift = np.zeros(3)
     edge = v[:, axis].max() if sign > 0 else v[:, axis].min()
     shift[axis] = sign * (base.BIN_INNER_M / 2 - 5e-4) - edge
@@ -55,7 +38,7 @@ def _against_wall(env, axis: int, sign: int) -> np.ndarray:
     shift[other] = -0.5 * (v[:, other].max() + v[:, other].min())
     base._set_pose(base.objects[0], list(pose[:3] + shift), list(pose[3:]))
     base.step_physics(100)
-    return _footprint(base)
+    return box_vertices(base)
 
 
 @pytest.mark.parametrize(("axis", "sign"), [(0, 1), (1, -1), (1, 1)], ids=["+x wall", "-y wall", "+y wall"])

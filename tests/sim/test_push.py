@@ -5,8 +5,8 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from lone_box import box_vertices, squared_box
 from scipy.spatial import Delaunay
-from scipy.spatial.transform import Rotation
 
 import mvp_tasks.tasks  # noqa: F401  (registers ClutterBin-v1)
 from mvp_tasks.arm.panda import PandaArm
@@ -15,7 +15,6 @@ from mvp_tasks.datatypes import GridSpec
 from mvp_tasks.interfaces import Grasp
 from mvp_tasks.sensors.depth import IdealDepth
 
-BOX_SEED = 23  # household_box_001: 5.8 x 4.8 x 3.4 cm
 GRID = GridSpec()
 
 
@@ -26,28 +25,15 @@ def env():
     env.close()
 
 
-def _vertices(base) -> np.ndarray:
-    pose = base.object_poses()[0]
-    return base.object_models[0].visual.vertices @ Rotation.from_quat(pose[[4, 5, 6, 3]]).as_matrix().T + pose[:3]
-
-
 def _into_corner(env) -> np.ndarray:
     """The lone box, turned square to the walls and slid into the (+x, +y) corner; its vertices once settled."""
     base = env.unwrapped
-    env.reset(seed=BOX_SEED)
-    assert base.object_models[0].name.startswith("household_box")
-    pose = base.object_poses()[0]
-    v = _vertices(base)[:, :2] - pose[:2]
-    turns = np.radians(np.arange(0.0, 90.0, 0.5))
-    areas = [np.prod(np.ptp(v @ Rotation.from_euler("z", t).as_matrix()[:2, :2].T, axis=0)) for t in turns]
-    turned = Rotation.from_euler("z", turns[int(np.argmin(areas))]) * Rotation.from_quat(pose[[4, 5, 6, 3]])
-    pose[3:] = np.roll(turned.as_quat(), 1)
-    base._set_pose(base.objects[0], list(pose[:3]), list(pose[3:]))
+    pose = squared_box(env)
     shift = np.zeros(3)
-    shift[:2] = base.BIN_INNER_M / 2 - 5e-4 - _vertices(base)[:, :2].max(axis=0)
+    shift[:2] = base.BIN_INNER_M / 2 - 5e-4 - box_vertices(base)[:, :2].max(axis=0)
     base._set_pose(base.objects[0], list(pose[:3] + shift), list(pose[3:]))
     base.step_physics(100)
-    return _vertices(base)
+    return box_vertices(base)
 
 
 def _seen(vertices: np.ndarray) -> np.ndarray:
@@ -84,7 +70,7 @@ def test_a_box_in_a_corner_is_pushed_out_and_then_picked(env):
     assert outcome.status == "done" and outcome.touched, outcome.detail
     assert outcome.peak_fixture_force_n < arm.collision_force_n and outcome.sim_time_s > 0
     base.step_physics(50)
-    moved = _vertices(base)
+    moved = box_vertices(base)
     travel = 0.5 * (moved.min(0) + moved.max(0))[:2] - 0.5 * (v.min(0) + v.max(0))[:2]
     assert np.linalg.norm(travel) > 0.04 and np.dot(travel, push.direction_xy) > 0.9 * np.linalg.norm(travel)
 
