@@ -10,7 +10,8 @@ import pytest
 CORE = ("mvp_tasks.mapping.grid_map", "mvp_tasks.mapping.single_frame", "mvp_tasks.planning.mvp",
         "mvp_tasks.planning.baselines", "mvp_tasks.perception.ggcnn", "mvp_tasks.perception.preprocessing",
         "mvp_tasks.perception.networks", "mvp_tasks.perception.weights", "mvp_tasks.arm.timing",
-        "mvp_tasks.arm.clearance", "mvp_tasks.experiment.statistics", "mvp_tasks.experiment.metrics")
+        "mvp_tasks.arm.clearance", "mvp_tasks.arm.push_planning", "mvp_tasks.experiment.statistics",
+        "mvp_tasks.experiment.metrics")
 
 
 @pytest.mark.parametrize("module", CORE)
