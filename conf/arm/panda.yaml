@@ -24,6 +24,7 @@ acceleration_scale: 0.5       # of the Panda's joint acceleration limits
 gripper_speed_mps: 0.1        # rate of change of the opening
 collision_force_n: 50.0       # robot vs bins/ground: abort the motion ("collision")
 contact_stop_force_n: 20.0    # the descent stops on pressing an object this hard
+squeeze_m: 0.01               # closed, each finger presses 1000 N/m x (half the width + this): 25 N on a 3 cm object
 settle_timeout_s: 1.0
 avoid_walls: true             # raise grasps so that the 20 cm hand and its fingers clear walls, floor and surface
 wall_clearance_m: 0.005       # above the walls and the floor

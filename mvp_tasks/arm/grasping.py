@@ -13,7 +13,7 @@ import numpy as np
 
 from mvp_tasks.arm.clearance import choose_executable, yaw_options
 from mvp_tasks.arm.kinematics import interpolate_poses, rotation_z
-from mvp_tasks.arm.tuning import FINGER_SQUEEZE_TARGET_M, N_ARM, PATH_STEP_M, PATH_STEP_RAD
+from mvp_tasks.arm.tuning import N_ARM, PATH_STEP_M, PATH_STEP_RAD
 from mvp_tasks.datatypes import ExecutableChoice, Grasp, GraspOutcome, HeightField
 
 
@@ -135,7 +135,7 @@ class Grasping:
         if status == "collision":
             return self._abandon(status, "descent")
         finger_angle = self.finger_angle_rad  # measured while the fingers are still open
-        self._move_fingers(FINGER_SQUEEZE_TARGET_M)
+        self._move_fingers(-self.squeeze_m)
         closed_s, opening = self.sim_time_s, self.opening_m
         pinched = self._contacts().pinched_objects
         held = min(pinched) if pinched and opening > 1e-3 else None

@@ -87,6 +87,9 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
     it meets, and stops on contact) or by the whole hand (``"hand"``); ``approach_speed_mps``: the
     TCP's top speed on the way from the last view to the pre-grasp (the paper's end-effector speed,
     so that every controller approaches as it reaches; None: the joint limits alone);
+    ``squeeze_m``: when closing, the fingers' drive target goes this far past closed (below the
+    joint's lower limit, 0), so that each finger keeps pressing on what it holds with the drive's
+    stiffness (1000 N/m) times half the object's width plus ``squeeze_m``;
     ``push_speed_mps`` / ``push_press_m``: a push's drag speed, and how far below where the
     fingertips met the object it drags (``arm.pushing``); ``seed``: the start jitter's stream.
     """
@@ -101,15 +104,16 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
                  gripper_speed_mps: float = 0.1, collision_force_n: float = 50.0,
                  contact_stop_force_n: float = 20.0, settle_timeout_s: float = 1.0,
                  avoid_walls: bool = True, wall_clearance_m: float = 0.005, surface_parts: str = "hand",
-                 approach_speed_mps: float | None = 0.1, push_speed_mps: float = 0.05, push_press_m: float = 0.005,
-                 seed: int = 0):
+                 approach_speed_mps: float | None = 0.1, squeeze_m: float = 0.01, push_speed_mps: float = 0.05,
+                 push_press_m: float = 0.005, seed: int = 0):
         positive = dict(speed_mps=speed_mps, control_period_s=control_period_s, z_max_m=z_max_m,
                         z_min_m=z_min_m, pregrasp_height_m=pregrasp_height_m,
                         min_tcp_height_m=min_tcp_height_m, lift_height_m=lift_height_m,
                         release_height_m=release_height_m,
                         gripper_speed_mps=gripper_speed_mps, collision_force_n=collision_force_n,
                         contact_stop_force_n=contact_stop_force_n, settle_timeout_s=settle_timeout_s,
-                        workspace_half_xy_m=workspace_half_xy_m, push_speed_mps=push_speed_mps)
+                        workspace_half_xy_m=workspace_half_xy_m, push_speed_mps=push_speed_mps,
+                        squeeze_m=squeeze_m)
         for name, value in positive.items():
             check_positive(f"arm.{name}", value)
         check_below("arm.z_min_m", z_min_m, "arm.z_max_m", z_max_m)
@@ -143,6 +147,7 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
         self.surface_parts = check_choice("arm.surface_parts", surface_parts, SURFACE_PARTS)
         self.approach_speed_mps = None if approach_speed_mps is None else check_positive(
             "arm.approach_speed_mps", approach_speed_mps)
+        self.squeeze_m = float(squeeze_m)
         self.push_speed_mps, self.push_press_m = float(push_speed_mps), float(push_press_m)
         self.reseed(seed)
         #: Set to a list to record (sim_time_s, camera_xyz, tcp_xyz) after every physics step.

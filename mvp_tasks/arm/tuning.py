@@ -2,9 +2,6 @@
 
 #: Arm joints of the Panda (the two finger joints follow).
 N_ARM = 7
-#: Finger drive target when closing: below the joint's lower limit (0) so that the fingers
-#: keep squeezing with stiffness * (q + offset) on whatever they hold.
-FINGER_SQUEEZE_TARGET_M = -0.01
 #: A motion has converged when every joint is this close to its target and nearly still
 #: (loose enough for the sag a held object causes; the start pose waits for a tighter fit).
 CONVERGED_RAD = 3e-3
