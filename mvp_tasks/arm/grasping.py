@@ -185,13 +185,6 @@ class Grasping:
                             peak_fixture_force_n=self._peak_fixture_force_n, detail=detail, phase=phase,
                             struck_link=link, struck_fixture=fixture, **fields)
 
-    def _move_line(self, T_goal: np.ndarray, phase: str) -> str:
-        """A timed straight line of the TCP to ``T_goal``: "done", "collision", "timeout" or "unreachable"."""
-        waypoints = self._line(self._ik_tcp, T_goal)
-        if waypoints is None:
-            return "unreachable"
-        return self._run(self._time(waypoints, phase))
-
     def _transport(self, T_from: np.ndarray, xy: np.ndarray) -> str:
         """A timed straight line of the TCP over ``xy`` at the same height.
 
@@ -219,9 +212,5 @@ class Grasping:
         stopped_s = self.sim_time_s
         link = self._collided[0] if status == "collision" else ""
         detail = f"{status} in the {phase}" + (f" ({link})" if link else "")
-        up = self._ik_tcp.forward(self._q_full(self._q_cmd))
-        up[2, 3] = max(self.lift_height_m, up[2, 3])
-        waypoints = self._line(self._ik_tcp, up)
-        if waypoints is not None:
-            self._run(self._time(waypoints, "retreat"), watch_fixtures=False, require_convergence=False)
+        self._back_off_up()
         return self._outcome(status, stopped_s, detail, phase=phase)

@@ -141,3 +141,23 @@ class JointMotion:
         q = self._q_full(self._q_cmd)
         path, result = ik.solve_path(interpolate_poses(ik.forward(q), T_goal, PATH_STEP_M, PATH_STEP_RAD), q)
         return path[:, :N_ARM] if result.converged else None
+
+    def _move_line(self, T_goal: np.ndarray, phase: str, max_tcp_speed_mps: float | None = None,
+                   stop_on_objects: bool = False) -> str:
+        """A timed straight line of the TCP to ``T_goal`` (no faster than ``max_tcp_speed_mps``; with
+        ``stop_on_objects``, stopping where it presses on an object and done without converging):
+        "done", "collision", "contact", "timeout" or "unreachable"."""
+        waypoints = self._line(self._ik_tcp, T_goal)
+        if waypoints is None:
+            return "unreachable"
+        return self._run(self._time(waypoints, phase, max_tcp_speed_mps), stop_on_objects=stop_on_objects,
+                         require_convergence=not stop_on_objects)
+
+    def _back_off_up(self) -> None:
+        """Straight up from where the arm stands to the lift height (``lift_height_m``), blind to the
+        fixtures: the retreat after an abandoned motion."""
+        up = self._ik_tcp.forward(self._q_full(self._q_cmd))
+        up[2, 3] = max(self.lift_height_m, up[2, 3])
+        waypoints = self._line(self._ik_tcp, up)
+        if waypoints is not None:
+            self._run(self._time(waypoints, "retreat"), watch_fixtures=False, require_convergence=False)

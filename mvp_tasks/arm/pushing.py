@@ -67,24 +67,18 @@ class Pushing:
 
     def _push_line(self, T_goal: np.ndarray, phase: str, stop_on_objects: bool = False,
                    max_tcp_speed_mps: float | None = None) -> str:
-        waypoints = self._line(self._ik_tcp, T_goal)
-        if waypoints is None:
-            return "unreachable"
+        """``_move_line`` at ``max_tcp_speed_mps`` (default: the approach speed); "unreachable" also
+        when TOPP-RA finds no timing."""
         try:
-            timed = self._time(waypoints, phase, max_tcp_speed_mps or self.approach_speed_mps)
+            return self._move_line(T_goal, phase, max_tcp_speed_mps or self.approach_speed_mps, stop_on_objects)
         except RuntimeError:
             return "unreachable"
-        return self._run(timed, stop_on_objects=stop_on_objects, require_convergence=not stop_on_objects)
 
     def _push_outcome(self, status: str, detail: str = "", back_off: bool = False, touched: bool = False
                       ) -> PushOutcome:
         ended_s = self.sim_time_s
         link, fixture = self._collided if status == "collision" else ("", "")
         if back_off:
-            up = self._ik_tcp.forward(self._q_full(self._q_cmd))
-            up[2, 3] = max(self.lift_height_m, up[2, 3])
-            waypoints = self._line(self._ik_tcp, up)
-            if waypoints is not None:
-                self._run(self._time(waypoints, "retreat"), watch_fixtures=False, require_convergence=False)
+            self._back_off_up()
         return PushOutcome(status, ended_s, self.sim_time_s - ended_s, touched=touched, detail=detail,
                            peak_fixture_force_n=self._peak_fixture_force_n, struck_link=link, struck_fixture=fixture)

@@ -181,11 +181,11 @@ def wants_push(settings: ExperimentSettings, choice: ExecutableChoice | None, hi
 
 def push(world: PickWorld, choice: PushChoice) -> dict:
     """The arm pushes; what the push record keeps of it (the choice, how it ended, what moved)."""
-    before = world.bins.object_poses()[:, :3]
+    before = world.bins.object_poses()[:, :2]
     truth = world.ground_truth
     target = None if truth is None else truth.object_under(choice.start_xy)
     outcome = world.arm.push(choice)
-    moved = np.linalg.norm(world.bins.object_poses()[:, :2] - before[:, :2], axis=1)
+    moved = np.linalg.norm(world.bins.object_poses()[:, :2] - before, axis=1)
     return {**choice.to_json(), "status": outcome.status, "touched": outcome.touched,
             "target_object": _object_name(world, target),
             "target_moved_m": None if target is None else round(float(moved[target]), 4),
