@@ -17,7 +17,7 @@ from pathlib import Path
 
 from mvp_tasks.experiment.metrics import reach_statistics, summarize
 from mvp_tasks.experiment.paper import PAPER_TABLE_II
-from mvp_tasks.experiment.report import Run, material_rows
+from mvp_tasks.experiment.report import Run, material_rows, share_pct
 from mvp_tasks.experiment.statistics import (
     Estimate,
     cleared_counts,
@@ -137,10 +137,6 @@ def _material_lines(runs: list[Run], reference: list[Run]) -> list[str]:
     rows = material_agreement_rows(runs, reference)
     if not rows:
         return []
-
-    def pct(k: int, n: int) -> str:
-        return "-" if not n else f"{100 * k / n:.0f}"
-
     lines = ["", "## By material", "",
              "Per material, the attempts aimed at its objects (by the object under the grasp's centre), their success "
              "and the share of the judged ones that match a ground-truth grasp, and its objects delivered: the "
@@ -151,9 +147,9 @@ def _material_lines(runs: list[Run], reference: list[Run]) -> list[str]:
     for r in rows:
         b = r["reference"] or {"attempts": 0, "successes": 0, "judged": 0, "valid": 0, "objects": 0, "delivered": 0}
         lines.append(f"| {r['configuration']} | {r['material']} | {r['objects']} | {b['attempts']} | {r['attempts']} | "
-                     f"{pct(b['successes'], b['attempts'])} | {pct(r['successes'], r['attempts'])} | "
-                     f"{pct(b['valid'], b['judged'])} | {pct(r['valid'], r['judged'])} | "
-                     f"{pct(b['delivered'], b['objects'])} | {pct(r['delivered'], r['objects'])} |")
+                     f"{share_pct(b['successes'], b['attempts'])} | {share_pct(r['successes'], r['attempts'])} | "
+                     f"{share_pct(b['valid'], b['judged'])} | {share_pct(r['valid'], r['judged'])} | "
+                     f"{share_pct(b['delivered'], b['objects'])} | {share_pct(r['delivered'], r['objects'])} |")
     return lines
 
 

@@ -152,6 +152,11 @@ def _fmt(value: float) -> str:
     return "-" if value != value else f"{value:.0f}"
 
 
+def share_pct(count: int, total: int) -> str:
+    """``count`` of ``total`` in whole percent, "-" when there is no total."""
+    return _fmt(100 * count / total) if total else "-"
+
+
 def objects_cleared_pct(run: Run) -> float:
     """Objects delivered to the drop bin (``statistics.cleared_counts``) in percent of the objects
     the finished piles started with."""
@@ -286,9 +291,8 @@ def _material_lines(runs: list[Run]) -> list[str]:
              "| Configuration | Material | Attempts | Success (%) | Valid (%) | Objects | Delivered (%) |",
              "|---|---|---:|---:|---:|---:|---:|"]
     for r in rows:
-        success = _fmt(100 * r["successes"] / r["attempts"]) if r["attempts"] else "-"
-        valid = _fmt(100 * r["valid"] / r["judged"]) if r["judged"] else "-"
-        delivered = _fmt(100 * r["delivered"] / r["objects"]) if r["objects"] else "-"
+        success, valid = share_pct(r["successes"], r["attempts"]), share_pct(r["valid"], r["judged"])
+        delivered = share_pct(r["delivered"], r["objects"])
         lines.append(f"| {r['configuration']} | {r['material']} | {r['attempts']} | {success} | {valid} | "
                      f"{r['objects']} | {delivered} |")
     return lines
@@ -327,7 +331,7 @@ def _push_lines(runs: list[Run]) -> list[str]:
              + " | Moved (cm) | Time (s) | Attempts after | Success after (%) |",
              "|---|---:|" + "---:|" * (len(PUSH_STATUSES) + len(PUSH_WAYS) + 4)]
     for r in rows:
-        success = _fmt(100 * r["successes_after"] / r["attempts_after"]) if r["attempts_after"] else "-"
+        success = share_pct(r["successes_after"], r["attempts_after"])
         lines.append(f"| {r['configuration']} | {r['pushes']} | "
                      + " | ".join(str(r[f"push_{k}"]) for k in (*PUSH_STATUSES, *PUSH_WAYS))
                      + f" | {r['target_moved_cm']:.1f} | {r['push_time_s']:.1f} | {r['attempts_after']} | {success} |")
