@@ -204,6 +204,28 @@ class HeightField:
 
 
 @dataclass(frozen=True)
+class ExecutionRule:
+    """When the hand can execute a top-down grasp: the settings ``arm.clearance.choose_executable`` reads.
+
+    One rule serves the pick loop's choice and the ground-truth labels (``perception.train.labels``):
+    the defaults are those of ``conf/arm/panda.yaml`` and ``conf/experiment/default.yaml`` (a test
+    keeps them equal). ``grasp_depth_m``: how far below the surface the TCP is asked to go;
+    ``min_grip_depth_m``: raised, how far below it the fingertips must still reach;
+    ``width_margin_m``: added to the grasp's width for the opening, at most ``max_opening_m``;
+    ``min_tcp_height_m``: the TCP's floor; ``fixture_clearance_m``: over walls and floor;
+    ``surface_parts``: see ``arm.clearance.lowest_tcp_height``.
+    """
+
+    grasp_depth_m: float = 0.01
+    min_grip_depth_m: float = 0.015
+    width_margin_m: float = 0.0
+    max_opening_m: float = 0.08
+    min_tcp_height_m: float = 0.012
+    fixture_clearance_m: float = 0.005
+    surface_parts: str = "hand"
+
+
+@dataclass(frozen=True)
 class YawOption:
     """One of a grasp's two equivalent hand yaws (``angle_rad`` or ``angle_rad + pi``) and the
     metres the TCP must rise over its asked height for the hand to clear what lies below."""

@@ -15,6 +15,7 @@ import numpy as np
 
 from mvp_tasks.datatypes import (
     ExecutableChoice,
+    ExecutionRule,
     FollowResult,
     Grasp,
     GraspMaps,
@@ -176,6 +177,10 @@ class PickingArm(Protocol):
     def choose_grasp(self, candidates: Iterable[Grasp], field: HeightField, grasp_depth_m: float,
                      min_grip_depth_m: float) -> ExecutableChoice | None:
         """The first candidate the hand can execute over ``field`` (or the best, marked not)."""
+        ...
+
+    def execution_rule(self, grasp_depth_m: float, min_grip_depth_m: float) -> ExecutionRule:
+        """The rule ``choose_grasp`` decides by (the ground truth's labels follow it)."""
         ...
 
     def execute(self, choice: ExecutableChoice) -> GraspOutcome:

@@ -18,11 +18,12 @@ surface after being raised that far. numpy only (the simulator adapter builds th
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
-from mvp_tasks.datatypes import ExecutableChoice, Grasp, HeightField, YawOption
+from mvp_tasks.datatypes import ExecutableChoice, ExecutionRule, Grasp, HeightField, YawOption
 
 #: Which parts of the hand a grasp keeps clear of the observed surface (the fixtures: always the whole hand).
 SURFACE_PARTS = ("hand", "fingers")
@@ -31,6 +32,9 @@ SURFACE_PARTS = ("hand", "fingers")
 CLEARANCE_PARTS = (*SURFACE_PARTS, "rigid")
 #: A grasp whose fingertips end within this of the lowest the floor allows still grips a flat object.
 FLOOR_TOLERANCE_M = 0.005
+#: The Panda hand's footprint, written from the robot's collision shapes (a simulator test checks
+#: it against them), for what reads the hand without a simulator: the grasp labels.
+PANDA_HAND_FILE = Path(__file__).with_name("panda_hand.npz")
 
 
 @dataclass(frozen=True)
@@ -53,11 +57,43 @@ class HandShape:
 
     def footprint(self, angle_rad: float, opening_m: float) -> tuple[np.ndarray, np.ndarray]:
         """(xy offsets (N + M, 2) from the TCP in the world, dz (N + M,)) at this angle and opening."""
-        fingers = self.finger_xy.copy()
-        fingers[:, 0] += self.finger_side * 0.5 * (opening_m - self.reference_opening_m)
-        xy = np.concatenate([self.rigid_xy, fingers])
+        xy, dz = self.footprints(np.array([angle_rad]), np.array([opening_m]))
+        return xy[0], dz
+
+    def footprints(self, angle_rad: np.ndarray, opening_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`footprint` of K grasps at once: xy offsets (K, N + M, 2) and dz (N + M,)."""
+        angle_rad = np.asarray(angle_rad, dtype=np.float64).reshape(-1, 1)
+        shift = self.finger_side * 0.5 * (np.asarray(opening_m, dtype=np.float64).reshape(-1, 1)
+                                          - self.reference_opening_m)
+        x = np.concatenate([np.broadcast_to(self.rigid_xy[:, 0], (len(angle_rad), len(self.rigid_xy))),
+                            self.finger_xy[:, 0] + shift], axis=1)
+        y = np.concatenate([self.rigid_xy[:, 1], self.finger_xy[:, 1]])[None]
         c, s = np.cos(angle_rad), np.sin(angle_rad)
-        return xy @ np.array([[c, s], [-s, c]]), np.concatenate([self.rigid_dz, self.finger_dz])
+        return np.stack([x * c - y * s, x * s + y * c], axis=-1), np.concatenate([self.rigid_dz, self.finger_dz])
+
+    def subsample(self, every: int) -> HandShape:
+        """Every ``every``-th sample of each part kind and the fingertips' lowest: a shape whose raise
+        never exceeds this one's (a maximum over fewer samples) and whose ``fingertip_dz`` is this
+        one's, for a cheap necessary test before the exact one."""
+        fingers = np.union1d(np.arange(0, len(self.finger_dz), every), [np.argmin(self.finger_dz)])
+        return HandShape(self.rigid_xy[::every], self.rigid_dz[::every], self.finger_xy[fingers],
+                         self.finger_dz[fingers], self.finger_side[fingers], self.reference_opening_m)
+
+    @property
+    def fingertip_dz(self) -> float:
+        """The fingers' lowest point relative to the TCP (negative: below it)."""
+        return float(np.min(self.finger_dz))
+
+    def save(self, path) -> None:
+        """Write the shape to an ``.npz`` file (:meth:`load` reads it back exactly)."""
+        np.savez_compressed(path, **{f: np.asarray(getattr(self, f)) for f in self.__dataclass_fields__})
+
+    @classmethod
+    def load(cls, path=None) -> HandShape:
+        """A shape written by :meth:`save`; default: the Panda hand of ClutterBin-v1 (:data:`PANDA_HAND_FILE`)."""
+        with np.load(PANDA_HAND_FILE if path is None else path) as data:
+            return cls(**{f: (float(data[f]) if f == "reference_opening_m" else data[f].copy())
+                          for f in cls.__dataclass_fields__})
 
 
 def footprint_samples(points_xyz: np.ndarray, spacing_m: float = 0.004) -> tuple[np.ndarray, np.ndarray]:
@@ -106,17 +142,35 @@ def lowest_tcp_height(hand: HandShape, field: HeightField, xy, angle_rad: float,
     ``surface_clearance_m``: the whole hand's (``surface_parts="hand"``), only the fingers'
     (``"fingers"``: the palm may push what it meets aside, as it does the fixtures never) or only
     the parts fixed to the hand (``"rigid"``: the fingers may touch it)."""
+    return float(lowest_tcp_heights(hand, field, np.asarray(xy, dtype=np.float64).reshape(1, -1)[:, :2],
+                                    [angle_rad], [opening_m], fixture_clearance_m, surface_clearance_m,
+                                    surface_parts)[0])
+
+
+def lowest_tcp_heights(hand: HandShape, field: HeightField, xy: np.ndarray, angle_rad, opening_m,
+                       fixture_clearance_m: float = 0.005, surface_clearance_m: float = 0.0,
+                       surface_parts: str = "hand", chunk: int = 256) -> np.ndarray:
+    """:func:`lowest_tcp_height` of K grasps at once: ``xy`` (K, 2), ``angle_rad`` and
+    ``opening_m`` (K,); the same numbers, ``chunk`` grasps at a time."""
     if surface_parts not in CLEARANCE_PARTS:
         raise ValueError(f"surface_parts must be one of {CLEARANCE_PARTS}, got {surface_parts!r}")
-    offsets, dz = hand.footprint(angle_rad, opening_m)
-    points = offsets + np.asarray(xy, dtype=np.float64)[:2]
-    clear = field.fixtures_at(points) + fixture_clearance_m
-    surface = field.surface_at(points) + surface_clearance_m
-    if surface_parts == "fingers":
-        surface[: len(hand.rigid_xy)] = -np.inf
-    elif surface_parts == "rigid":
-        surface[len(hand.rigid_xy):] = -np.inf
-    return float(np.max(np.maximum(clear, surface) - dz))
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    angle_rad = np.broadcast_to(np.asarray(angle_rad, dtype=np.float64), len(xy))
+    opening_m = np.broadcast_to(np.asarray(opening_m, dtype=np.float64), len(xy))
+    out = np.empty(len(xy))
+    rigid = len(hand.rigid_xy)
+    for a in range(0, len(xy), chunk):
+        sl = slice(a, a + chunk)
+        offsets, dz = hand.footprints(angle_rad[sl], opening_m[sl])
+        points = (offsets + xy[sl, None, :]).reshape(-1, 2)
+        clear = field.fixtures_at(points).reshape(offsets.shape[:2]) + fixture_clearance_m
+        surface = field.surface_at(points).reshape(offsets.shape[:2]) + surface_clearance_m
+        if surface_parts == "fingers":
+            surface[:, :rigid] = -np.inf
+        elif surface_parts == "rigid":
+            surface[:, rigid:] = -np.inf
+        out[sl] = np.max(np.maximum(clear, surface) - dz, axis=1)
+    return out
 
 
 def yaw_options(hand: HandShape, field: HeightField | None, xy, tcp_z_m: float, angle_rad: float, opening_m: float,
@@ -126,48 +180,96 @@ def yaw_options(hand: HandShape, field: HeightField | None, xy, tcp_z_m: float, 
     symmetric, the hand and its camera are not), each with how far the TCP asked to ``tcp_z_m``
     must rise to clear ``field`` at ``opening_m`` and stay above ``min_tcp_height_m``; with no
     field, only that height counts."""
-    options = []
-    for yaw in (angle_rad, angle_rad + np.pi):
-        need = min_tcp_height_m
-        if field is not None:
-            need = max(need, lowest_tcp_height(hand, field, xy, yaw, opening_m, fixture_clearance_m, 0.0,
-                                               surface_parts))
-        options.append(YawOption(float(yaw), float(max(0.0, need - tcp_z_m))))
-    return tuple(options)
+    yaws = np.array([angle_rad, angle_rad + np.pi])
+    need = np.full(2, float(min_tcp_height_m))
+    if field is not None:
+        xy2 = np.repeat(np.asarray(xy, dtype=np.float64).reshape(1, -1)[:, :2], 2, axis=0)
+        need = np.maximum(need, lowest_tcp_heights(hand, field, xy2, yaws, opening_m, fixture_clearance_m, 0.0,
+                                                   surface_parts))
+    return tuple(YawOption(float(y), float(max(0.0, n - tcp_z_m))) for y, n in zip(yaws, need))
 
 
-def choose_executable(candidates: Iterable[Grasp], hand: HandShape, field: HeightField, grasp_depth_m: float,
-                      min_grip_depth_m: float, width_margin_m: float, max_opening_m: float,
-                      min_tcp_height_m: float = 0.0, fixture_clearance_m: float = 0.005,
-                      surface_parts: str = "hand") -> ExecutableChoice | None:
-    """The first candidate (best first) the hand can execute, else the best one flagged not executable.
+@dataclass(frozen=True)
+class GraspHeights:
+    """:func:`grasp_heights` of K grasps (arrays (K,)): whether each is ``executable``, the TCP
+    height it is executed at (``tcp_z_m``: asked, plus the least raise), the ``opening_m`` and the
+    ``yaw_rad`` that need the least raise."""
 
-    A candidate's ``center_xyz`` is the observed surface; the TCP is asked to go
-    ``grasp_depth_m`` below it, and may be raised (to clear walls, floor and surface) as long
-    as the fingertips (the fingers' lowest point, ``hand.finger_dz.min()`` below the TCP) still
-    reach ``min_grip_depth_m`` below the surface, or come within ``FLOOR_TOLERANCE_M`` of the
-    lowest the floor lets them (``min_tcp_height_m``): a flat object is gripped as low as it goes.
-    Each candidate is tried at its two equivalent yaws (a parallel gripper is symmetric, the hand
-    and its camera are not) and with the fingers opened to its width plus ``width_margin_m``, then
-    (when the fingers would come down on the object) to ``max_opening_m``; ``surface_parts``: see
-    :func:`lowest_tcp_height`. None when there is no candidate.
+    executable: np.ndarray
+    tcp_z_m: np.ndarray
+    opening_m: np.ndarray
+    yaw_rad: np.ndarray
+
+
+def grasp_heights(hand: HandShape, field: HeightField, center_xyz: np.ndarray, angle_rad: np.ndarray,
+                  width_m: np.ndarray, rule: ExecutionRule | None = None) -> GraspHeights:
+    """The decision :func:`choose_executable` takes for each of K grasps, all at once.
+
+    A grasp's ``center_xyz`` (K, 3) is the surface; the TCP is asked to go ``grasp_depth_m`` below
+    it, and may be raised (to clear walls, floor and surface) as long as the fingertips (the
+    fingers' lowest point, ``hand.fingertip_dz`` below the TCP) still reach ``min_grip_depth_m``
+    below the surface, or come within ``FLOOR_TOLERANCE_M`` of the lowest the floor lets them
+    (``min_tcp_height_m``): a flat object is gripped as low as it goes. Each grasp is tried at its
+    two equivalent yaws (a parallel gripper is symmetric, the hand and its camera are not) and with
+    the fingers opened to its width plus ``width_margin_m``, then (when the fingers would come down
+    on the object) to ``max_opening_m``; of equal raises the first is kept. ``rule``: default
+    ``ExecutionRule()``, the configs' defaults.
     """
-    fallback = None
-    fingertip_dz = float(np.min(hand.finger_dz))
-    for rank, grasp in enumerate(candidates):
-        tcp_xyz = grasp.center_xyz - np.array([0.0, 0.0, grasp_depth_m])
-        highest = max(grasp.center_xyz[2] - min_grip_depth_m - fingertip_dz, min_tcp_height_m + FLOOR_TOLERANCE_M)
-        best = None
-        for opening in dict.fromkeys((min(grasp.width_m + width_margin_m, max_opening_m), max_opening_m)):
-            yaws = yaw_options(hand, field, grasp.center_xyz, tcp_xyz[2], grasp.angle_rad, opening,
-                               min_tcp_height_m, fixture_clearance_m, surface_parts)
-            choice = ExecutableChoice(grasp, rank, tcp_xyz, float(opening), yaws, False)
-            if best is None or choice.raised_m < best.raised_m - 1e-9:
-                best = choice
-            if tcp_xyz[2] + best.raised_m <= highest + 1e-9:
-                break
-        best = replace(best, executable=bool(tcp_xyz[2] + best.raised_m <= highest + 1e-9))
-        if best.executable:
-            return best
-        fallback = fallback or best
-    return fallback
+    rule = ExecutionRule() if rule is None else rule
+    center_xyz = np.asarray(center_xyz, dtype=np.float64).reshape(-1, 3)
+    angle_rad = np.asarray(angle_rad, dtype=np.float64).reshape(-1)
+    asked = center_xyz[:, 2] - rule.grasp_depth_m
+    highest = np.maximum(center_xyz[:, 2] - rule.min_grip_depth_m - hand.fingertip_dz,
+                         rule.min_tcp_height_m + FLOOR_TOLERANCE_M)
+
+    def least_raise(opening: np.ndarray, which: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        xy = np.repeat(center_xyz[which, :2], 2, axis=0)
+        yaws = np.stack([angle_rad[which], angle_rad[which] + np.pi], axis=1)
+        need = lowest_tcp_heights(hand, field, xy, yaws.reshape(-1), np.repeat(opening[which], 2),
+                                  rule.fixture_clearance_m, 0.0, rule.surface_parts).reshape(-1, 2)
+        raised = np.maximum(0.0, np.maximum(need, rule.min_tcp_height_m) - asked[which, None])
+        second = raised[:, 1] < raised[:, 0] - 1e-9
+        return np.where(second, raised[:, 1], raised[:, 0]), np.where(second, yaws[:, 1], yaws[:, 0])
+
+    opening = np.minimum(np.asarray(width_m, dtype=np.float64).reshape(-1) + rule.width_margin_m,
+                         rule.max_opening_m)
+    everyone = np.arange(len(asked))
+    raised, yaw = least_raise(opening, everyone)
+    retry = np.flatnonzero((asked + raised > highest + 1e-9) & (opening != rule.max_opening_m))
+    if len(retry):
+        wide = np.full(len(asked), rule.max_opening_m)
+        raised_wide, yaw_wide = least_raise(wide, retry)
+        better = raised_wide < raised[retry] - 1e-9
+        take = retry[better]
+        raised[take], yaw[take], opening[take] = raised_wide[better], yaw_wide[better], rule.max_opening_m
+    return GraspHeights(asked + raised <= highest + 1e-9, asked + raised, opening, yaw)
+
+
+def choose_executable(candidates: Iterable[Grasp], hand: HandShape, field: HeightField,
+                      rule: ExecutionRule | None = None, chunk: int = 16) -> ExecutableChoice | None:
+    """The first candidate (best first) the hand can execute (:func:`grasp_heights`, ``chunk``
+    candidates at a time), else the best one flagged not executable; None when there is no candidate."""
+    rule = ExecutionRule() if rule is None else rule
+    candidates = list(candidates)
+    if not candidates:
+        return None
+    for a in range(0, len(candidates), chunk):
+        block = candidates[a:a + chunk]
+        heights = grasp_heights(hand, field, np.array([g.center_xyz for g in block]),
+                                np.array([g.angle_rad for g in block]), np.array([g.width_m for g in block]), rule)
+        hits = np.flatnonzero(heights.executable)
+        if len(hits):
+            return _as_choice(block[hits[0]], a + int(hits[0]), float(heights.opening_m[hits[0]]), True, hand,
+                              field, rule)
+        if a == 0:
+            fallback = (block[0], float(heights.opening_m[0]))
+    return _as_choice(*fallback[:1], 0, fallback[1], False, hand, field, rule)
+
+
+def _as_choice(grasp: Grasp, rank: int, opening_m: float, executable: bool, hand: HandShape, field: HeightField,
+               rule: ExecutionRule) -> ExecutableChoice:
+    """The :class:`ExecutableChoice` of a decided grasp: both yaws at its opening, each with its raise."""
+    tcp_xyz = grasp.center_xyz - np.array([0.0, 0.0, rule.grasp_depth_m])
+    yaws = yaw_options(hand, field, grasp.center_xyz, tcp_xyz[2], grasp.angle_rad, opening_m, rule.min_tcp_height_m,
+                       rule.fixture_clearance_m, rule.surface_parts)
+    return ExecutableChoice(grasp, rank, tcp_xyz, opening_m, yaws, executable)

@@ -14,7 +14,7 @@ import numpy as np
 from mvp_tasks.arm.clearance import choose_executable, yaw_options
 from mvp_tasks.arm.kinematics import interpolate_poses, rotation_z
 from mvp_tasks.arm.tuning import N_ARM, PATH_STEP_M, PATH_STEP_RAD
-from mvp_tasks.datatypes import ExecutableChoice, Grasp, GraspOutcome, HeightField
+from mvp_tasks.datatypes import ExecutableChoice, ExecutionRule, Grasp, GraspOutcome, HeightField
 
 
 class Grasping:
@@ -75,9 +75,14 @@ class Grasping:
                 return None
             asked = replace(best, center_xyz=best.center_xyz - np.array([0.0, 0.0, grasp_depth_m]))
             return replace(self.as_choice(asked, surface), grasp=best)
-        return choose_executable(candidates, self.hand_shape, surface, grasp_depth_m, min_grip_depth_m,
-                                 self.grasp_width_margin_m, self.max_opening_m, self.min_tcp_height_m,
-                                 self.wall_clearance_m, self.surface_parts)
+        return choose_executable(candidates, self.hand_shape, surface, self.execution_rule(grasp_depth_m,
+                                                                                          min_grip_depth_m))
+
+    def execution_rule(self, grasp_depth_m: float, min_grip_depth_m: float) -> ExecutionRule:
+        """The rule :meth:`choose_grasp` decides by, with this arm's opening, floor and clearance
+        settings (the ground truth's labels use the same one)."""
+        return ExecutionRule(grasp_depth_m, min_grip_depth_m, self.grasp_width_margin_m, self.max_opening_m,
+                             self.min_tcp_height_m, self.wall_clearance_m, self.surface_parts)
 
     def as_choice(self, grasp: Grasp, surface: HeightField | None = None, yaw_rad: float | None = None
                   ) -> ExecutableChoice:

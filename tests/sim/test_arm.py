@@ -11,6 +11,7 @@ from omegaconf import OmegaConf
 from scipy.spatial.transform import Rotation
 
 import mvp_tasks.tasks  # noqa: F401  (registers ClutterBin-v1)
+from mvp_tasks.arm.clearance import HandShape
 from mvp_tasks.arm.panda import PandaArm
 from mvp_tasks.interfaces import Grasp
 from mvp_tasks.sensors.depth import IdealDepth
@@ -44,6 +45,18 @@ def _reach(arm: PandaArm) -> None:
 def _angle_error_rad(a: float, b: float) -> float:
     """Distance between two axis directions (pi-periodic)."""
     return float(abs(np.angle(np.exp(2j * (a - b)))) / 2)
+
+
+def test_the_committed_hand_shape_is_the_robots(env, arm):
+    """The labels read the hand from ``arm/panda_hand.npz``; it must be the simulated Panda's. After
+    a change to the robot: ``arm.hand_shape.save(mvp_tasks.arm.clearance.PANDA_HAND_FILE)``."""
+    committed = HandShape.load()
+    for opening in (0.02, 0.05, 0.08):
+        for angle in (0.0, 0.7):
+            xy, dz = arm.hand_shape.footprint(angle, opening)
+            xy_file, dz_file = committed.footprint(angle, opening)
+            np.testing.assert_allclose(xy_file, xy, atol=1e-6)
+            np.testing.assert_allclose(dz_file, dz, atol=1e-6)
 
 
 # ----------------------------------------------------------------------------- reaching
