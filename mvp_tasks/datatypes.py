@@ -213,7 +213,8 @@ class ExecutionRule:
     ``min_grip_depth_m``: raised, how far below it the fingertips must still reach;
     ``width_margin_m``: added to the grasp's width for the opening, at most ``max_opening_m``;
     ``min_tcp_height_m``: the TCP's floor; ``fixture_clearance_m``: over walls and floor;
-    ``surface_parts``: see ``arm.clearance.lowest_tcp_height``.
+    ``surface_parts``: see ``arm.clearance.lowest_tcp_height``; ``surface_clearance_m``: over the
+    surface (negative: the hand may press that far into it, as the labels let it).
     """
 
     grasp_depth_m: float = 0.01
@@ -223,6 +224,7 @@ class ExecutionRule:
     min_tcp_height_m: float = 0.012
     fixture_clearance_m: float = 0.005
     surface_parts: str = "hand"
+    surface_clearance_m: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,8 @@ same post-processing and peak search): the metric's ceiling on these labels, wha
 that reproduced its training targets exactly would score. ``weights`` then only names the
 card whose test images to use; the loss, 0 by construction, is left out.
 ``write_card=true`` records the ``test`` figures in the checkpoint's card (what
-``scripts/train_ggcnn.py`` does at the end of a run).
+``scripts/train_ggcnn.py`` does at the end of a run); with ``oracle=true`` they go in as
+``test_label_ceiling_*``, beside the network's.
 """
 
 from __future__ import annotations
@@ -69,8 +70,6 @@ def evaluate(cfg) -> int:
     if args.write_card and args.precision != "fp32":
         raise ToolError(f"write_card=true records the fp32 figures training records: needs precision=fp32, "
                         f"got {args.precision!r}")
-    if args.write_card and args.oracle:
-        raise ToolError("write_card=true records the checkpoint's figures: it cannot go with oracle=true")
     torch.set_num_threads(args.threads)
 
     net, card = load_weights(args.weights)
@@ -104,8 +103,9 @@ def evaluate(cfg) -> int:
             scored = sum(report["outcomes"].values())
             accuracy = report["outcomes"]["hit"] / scored if scored else float("nan")
             metrics = card_metrics(args.images, report.pop("loss"), accuracy, scored)
-            if report["iou_accuracy_gripper_jaw"] is not None:  # a card figure too
-                metrics[f"{args.images}_iou_accuracy_gripper_jaw"] = report["iou_accuracy_gripper_jaw"]
+            for figure in ("iou_accuracy_gripper_jaw", "iou_accuracy_by_camera_height_m"):  # card figures too
+                if report.get(figure) is not None:
+                    metrics[f"{args.images}_{figure}"] = report[figure]
         else:
             metrics = held_out_metrics(net, data, indices, args.batch_size, prefix=args.images)
     if args.oracle:
@@ -121,7 +121,11 @@ def evaluate(cfg) -> int:
         path = Path(args.weights)
         if path.suffix != ".pt":
             raise ToolError(f"write_card=true needs a .pt checkpoint, got {path.name}")
-        save_weights(net, path, replace(card, metrics={**card.metrics, **metrics}))
+        if args.oracle:  # the labels' own figures: in the card beside the network's, never in their place
+            metrics = {k.replace(f"{args.images}_", f"{args.images}_label_ceiling_", 1): v for k, v in metrics.items()}
+            card_path(path).write_text(replace(card, metrics={**card.metrics, **metrics}).to_json() + "\n")
+        else:
+            save_weights(net, path, replace(card, metrics={**card.metrics, **metrics}))
         print(f"wrote {card_path(path)}", file=sys.stderr)
     return 0
 

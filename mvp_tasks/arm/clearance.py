@@ -175,7 +175,7 @@ def lowest_tcp_heights(hand: HandShape, field: HeightField, xy: np.ndarray, angl
 
 def yaw_options(hand: HandShape, field: HeightField | None, xy, tcp_z_m: float, angle_rad: float, opening_m: float,
                 min_tcp_height_m: float = 0.0, fixture_clearance_m: float = 0.005,
-                surface_parts: str = "hand") -> tuple[YawOption, YawOption]:
+                surface_parts: str = "hand", surface_clearance_m: float = 0.0) -> tuple[YawOption, YawOption]:
     """Both equivalent yaws of a grasp (``angle_rad``, ``angle_rad + pi``: a parallel gripper is
     symmetric, the hand and its camera are not), each with how far the TCP asked to ``tcp_z_m``
     must rise to clear ``field`` at ``opening_m`` and stay above ``min_tcp_height_m``; with no
@@ -184,8 +184,8 @@ def yaw_options(hand: HandShape, field: HeightField | None, xy, tcp_z_m: float, 
     need = np.full(2, float(min_tcp_height_m))
     if field is not None:
         xy2 = np.repeat(np.asarray(xy, dtype=np.float64).reshape(1, -1)[:, :2], 2, axis=0)
-        need = np.maximum(need, lowest_tcp_heights(hand, field, xy2, yaws, opening_m, fixture_clearance_m, 0.0,
-                                                   surface_parts))
+        need = np.maximum(need, lowest_tcp_heights(hand, field, xy2, yaws, opening_m, fixture_clearance_m,
+                                                   surface_clearance_m, surface_parts))
     return tuple(YawOption(float(y), float(max(0.0, n - tcp_z_m))) for y, n in zip(yaws, need))
 
 
@@ -226,7 +226,7 @@ def grasp_heights(hand: HandShape, field: HeightField, center_xyz: np.ndarray, a
         xy = np.repeat(center_xyz[which, :2], 2, axis=0)
         yaws = np.stack([angle_rad[which], angle_rad[which] + np.pi], axis=1)
         need = lowest_tcp_heights(hand, field, xy, yaws.reshape(-1), np.repeat(opening[which], 2),
-                                  rule.fixture_clearance_m, 0.0, rule.surface_parts).reshape(-1, 2)
+                                  rule.fixture_clearance_m, rule.surface_clearance_m, rule.surface_parts).reshape(-1, 2)
         raised = np.maximum(0.0, np.maximum(need, rule.min_tcp_height_m) - asked[which, None])
         second = raised[:, 1] < raised[:, 0] - 1e-9
         return np.where(second, raised[:, 1], raised[:, 0]), np.where(second, yaws[:, 1], yaws[:, 0])
@@ -271,5 +271,5 @@ def _as_choice(grasp: Grasp, rank: int, opening_m: float, executable: bool, hand
     """The :class:`ExecutableChoice` of a decided grasp: both yaws at its opening, each with its raise."""
     tcp_xyz = grasp.center_xyz - np.array([0.0, 0.0, rule.grasp_depth_m])
     yaws = yaw_options(hand, field, grasp.center_xyz, tcp_xyz[2], grasp.angle_rad, opening_m, rule.min_tcp_height_m,
-                       rule.fixture_clearance_m, rule.surface_parts)
+                       rule.fixture_clearance_m, rule.surface_parts, rule.surface_clearance_m)
     return ExecutableChoice(grasp, rank, tcp_xyz, opening_m, yaws, executable)

@@ -71,6 +71,7 @@ def build(cfg: DictConfig, predictor=None):
     env = _instantiate(cfg, "task", object_set=object_set, sensor=sensor)
     truth.attach(env)
     arm = _instantiate(cfg, "arm", env=env)
+    truth.use_rule(arm.execution_rule(settings.grasp_depth_m, settings.min_grip_depth_m))
     world = PickWorld(env=env, bins=env.unwrapped, camera=env.unwrapped, arm=arm, predictor=predictor,
                       grasp_map=grasp_map, policy=policy, ground_truth=truth)
     return world, settings

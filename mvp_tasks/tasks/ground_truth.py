@@ -1,9 +1,10 @@
 """The simulator's ground truth about the pile in the bin: its grasps and what lies where.
 
 ``SceneGroundTruth(env)`` reads the objects' poses and convex parts from a ClutterBin-v1 env
-and computes, once per state of the pile, the collision-free antipodal grasps that
+and computes, once per state of the pile, the antipodal grasps the hand can execute that
 ``perception.train.labels.label_pile`` draws training labels from (the same rules: friction cone,
-opening, finger, neighbour and wall clearance). The perfect-perception detector
+opening, and the pick loop's own clearance test, ``datatypes.ExecutionRule``, with the pick
+loop's settings). The perfect-perception detector
 (``perception.oracle``) and the per-attempt judge of the pick loop both read it. The pile's
 state is its objects' poses: any object that moved more than ``move_tolerance_m`` (or turned
 noticeably) since the last computation makes the next query recompute.
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from mvp_tasks.datatypes import ExecutionRule
 from mvp_tasks.perception.train.labels import LabelConfig, WorldGrasps, label_pile
 from mvp_tasks.perception.train.solids import BinSpec, Solid, make_solid, part_heights, pose_matrix
 
@@ -27,12 +29,14 @@ class SceneGroundTruth:
 
     ``object_index`` of the grasps indexes ``env.objects``. ``seed``: the label sampling's
     stream, combined with the pile's seed and the number of recomputations, so the same pile
-    and history give the same grasps.
+    and history give the same grasps. ``rule``: when the hand can execute a grasp (default:
+    the configs' defaults; the experiment app passes the arm's, :meth:`use_rule`).
     """
 
     def __init__(self, env, config: LabelConfig | None = None, seed: int = 0,
-                 move_tolerance_m: float = 0.002) -> None:
+                 move_tolerance_m: float = 0.002, rule: ExecutionRule | None = None) -> None:
         self.config = config or LabelConfig()
+        self.rule = rule or ExecutionRule()
         self.seed = int(seed)
         self.move_tolerance_m = float(move_tolerance_m)
         self.recomputations = 0
@@ -43,6 +47,11 @@ class SceneGroundTruth:
 
     def attach(self, env) -> None:
         self._env = env.unwrapped
+        self._state = None
+
+    def use_rule(self, rule: ExecutionRule) -> None:
+        """Judge executability by ``rule`` from now on (the grasps are recomputed)."""
+        self.rule = rule
         self._state = None
 
     @property
@@ -87,7 +96,7 @@ class SceneGroundTruth:
             models = self._env.object_models
             rng = np.random.default_rng([self.seed, state["pile_seed"], state["n"]])
             found = label_pile([models[i].collision_parts for i in keep], state["poses"][keep], rng,
-                               self.config, self.bin_spec)
+                               self.config, self.bin_spec, rule=self.rule)
             state["grasps"] = WorldGrasps(**{**found.__dict__, "object_index": keep[found.object_index]})
         return state["grasps"]
 

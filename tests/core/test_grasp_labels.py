@@ -6,12 +6,21 @@ import numpy as np
 import pytest
 import trimesh
 
-from mvp_tasks.perception.train.labels import LabelConfig, WorldGrasps, label_pile
+from mvp_tasks.arm.clearance import HandShape, choose_executable
+from mvp_tasks.datatypes import ExecutionRule
+from mvp_tasks.interfaces import Grasp
+from mvp_tasks.perception.train.labels import LabelConfig, WorldGrasps, _height_field, label_pile
 from mvp_tasks.perception.train.projection import ImageGrasps, project_grasps, visible
-from mvp_tasks.perception.train.solids import BinSpec, make_solid, pose_matrix, ray_exit
+from mvp_tasks.perception.train.solids import (
+    BinSpec,
+    make_solid,
+    pose_matrix,
+    ray_exit,
+    scene_height_map,
+)
 from mvp_tasks.perception.train.targets import finger_axis
 
-BIN = BinSpec(inner_m=0.30, wall_height_m=0.08)
+BIN = BinSpec(inner_m=0.30, wall_height_m=0.05)
 
 
 def _box(extents):
@@ -48,8 +57,10 @@ def test_box_on_the_floor_is_grasped_across_its_short_side(yaw_deg):
     np.testing.assert_allclose(across, 0.0, atol=1e-6)
     assert along.min() < -0.04 and along.max() > 0.04 and np.all(np.abs(along) <= 0.06)
     np.testing.assert_allclose(grasps.surface_z_m, 0.04, atol=1e-6)
-    assert np.all(grasps.fingertip_z_m >= 0.005 - 1e-9)
-    assert np.all(grasps.fingertip_z_m < np.min(grasps.contacts_m[:, :, 2], axis=1))
+    # the fingertips go where the pick loop sends them: the TCP 1 cm below the top, 9.5 mm above
+    # them, raised (to clear the box itself) no higher than 1.5 cm below the top
+    assert np.all(grasps.fingertip_z_m >= 0.04 - 0.01 - 0.0095 - 1e-6)
+    assert np.all(grasps.fingertip_z_m <= 0.04 - 0.015 + 1e-6)
     np.testing.assert_allclose(grasps.jaw_length_m, 0.02)
 
 
@@ -90,15 +101,55 @@ def test_box_flush_against_a_wall_has_no_finger_in_the_wall():
 
 
 def test_neighbour_closer_than_a_finger_blocks_that_side():
-    # a tall block 5 mm from the box's +x face: no room for the 1 cm finger there
+    # the Panda's fingers, fully open, reach from 4 to 6.6 cm out of the grasp centre: a tall block
+    # 5 mm from the box's +x face leaves no room for a finger there
     box = (_box((0.05, 0.12, 0.04)), _pose(0.0, 0.0, 0.02))
     wall = (_box((0.02, 0.12, 0.06)), _pose(0.025 + 0.005 + 0.01, 0.0, 0.03))
     grasps = _label([box, wall])
     assert not np.any((grasps.object_index == 0) & (_axial_deg(grasps.angle_rad, 0.0) < 1e-3))
-    # 3 cm away, there is room
-    far_wall = (_box((0.02, 0.12, 0.06)), _pose(0.025 + 0.03 + 0.01, 0.0, 0.03))
+    # 5 cm away, there is room
+    far_wall = (_box((0.02, 0.12, 0.06)), _pose(0.025 + 0.05 + 0.01, 0.0, 0.03))
     grasps = _label([box, far_wall])
     assert np.any((grasps.object_index == 0) & (_axial_deg(grasps.angle_rad, 0.0) < 1e-3))
+
+
+def test_a_tall_neighbour_under_the_palm_blocks_the_grasps_across_it():
+    # the palm is 20 cm along the finger axis, 3.7 cm above the TCP: a 12 cm block 9 cm along +x
+    # (beyond the fingers' reach) is under it for grasps across x, not for grasps across y
+    box = (_box((0.05, 0.06, 0.04)), _pose(0.0, 0.0, 0.02))
+    tower = (_box((0.02, 0.06, 0.12)), _pose(0.09, 0.0, 0.06))
+    alone, beside = _label([box]), _label([box, tower])
+    assert np.any(_axial_deg(alone.angle_rad, 0.0) < 1e-3) and np.any(_axial_deg(alone.angle_rad, 90.0) < 1e-3)
+    mine = beside.object_index == 0
+    assert not np.any(mine & (_axial_deg(beside.angle_rad, 0.0) < 1e-3))
+    assert np.any(mine & (_axial_deg(beside.angle_rad, 90.0) < 1e-3))
+
+
+def test_every_label_is_a_grasp_the_pick_loop_would_execute():
+    """The labels' rule is the pick loop's: each label, handed to ``choose_executable`` over the
+    scene's surface as the grid map holds it (letting the hand press ``surface_give_m`` into it),
+    is executable, and its fingertips go where the label says."""
+    scene = [(_box((0.05, 0.06, 0.04)), _pose(0.0, 0.0, 0.02, 0.3)),
+             (_box((0.03, 0.10, 0.07)), _pose(0.075, 0.02, 0.035, -0.2)),
+             (_box((0.04, 0.04, 0.02)), _pose(-0.03, -0.07, 0.01))]
+    grasps = _label(scene)
+    assert len(np.unique(grasps.object_index)) == 3
+    parts = [o[0] for o in scene]
+    solids = [make_solid(p, pose_matrix(q)) for p, q in zip(parts, [o[1] for o in scene])]
+    config = LabelConfig()
+    field = _height_field(scene_height_map(solids, BIN, config.height_map_cell_m), BIN, config.clearance_cell_m)
+    hand, rule = HandShape.load(), ExecutionRule(surface_clearance_m=-config.surface_give_m)
+    for k in range(len(grasps)):
+        grasp = Grasp(grasps.surface_point_m[k], float(grasps.angle_rad[k]), float(grasps.width_m[k]), quality=1.0)
+        choice = choose_executable([grasp], hand, field, rule)
+        assert choice.executable
+        tcp_z = choice.tcp_xyz[2] + choice.raised_m
+        assert tcp_z + hand.fingertip_dz == pytest.approx(grasps.fingertip_z_m[k], abs=1e-12)
+    # without the give, some of them would not be (the neighbours' edges)
+    strict = [choose_executable([Grasp(grasps.surface_point_m[k], float(grasps.angle_rad[k]),
+                                       float(grasps.width_m[k]), quality=1.0)], hand, field).executable
+              for k in range(len(grasps))]
+    assert not all(strict)
 
 
 def test_object_lying_on_top_blocks_the_grasps_under_it():

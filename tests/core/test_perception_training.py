@@ -156,8 +156,12 @@ def test_train_ggcnn_script_end_to_end(tmp_path):
     assert ceiling["all_images_scored"] == 9 and ceiling["all_iou_accuracy"] == 1.0
     assert ceiling["breakdown"]["outcomes"]["hit"] == 9
     assert figures["scored"] == "network outputs"
+    # written to the card, the labels' ceiling goes in beside the network's figures, not over them
     done = subprocess.run(evaluate + ["oracle=true", "write_card=true"], capture_output=True, text=True, timeout=300)
-    assert done.returncode == 2 and "cannot go with oracle=true" in done.stderr
+    assert done.returncode == 0, done.stderr[-3000:]
+    written = json.loads(best.with_suffix(".json").read_text())["metrics"]
+    assert written["test_label_ceiling_iou_accuracy"] == 1.0
+    assert written["test_iou_accuracy"] == card["metrics"]["test_iou_accuracy"]
 
     # scripts/average_checkpoints.py: the mean of the run's epochs, scored as training scores
     average = [sys.executable, str(REPO / "scripts" / "average_checkpoints.py"), f"run_dir={run_dir}",

@@ -11,13 +11,14 @@ casts and height maps through the parts' half-space form ``n . p <= d``. The alg
    union is the opposite contact. The pair is antipodal when both normals lie within the
    friction cone (``atan(mu)``) of the contact axis; the axis must be within
    ``max_axis_tilt_deg`` of horizontal and the opening ``width + 2 clearance`` must fit;
-3. the fingertips go ``pad_offset_m`` below the lower contact (never below the floor +
-   ``min_fingertip_height_m``); a height map of the scene (the maximum height of any
-   geometry over each cell, walls included) must be below the fingertips under both finger
-   footprints (``finger_thickness_m`` x ``jaw_length_m``, just outside the contacts plus a
-   clearance); no *other* object may rise above the fingertips between the fingers (nor
-   lie over the grasp centre), and nothing there may reach the palm (``finger_length_m``
-   above the fingertips);
+3. the grasp must be one the hand can execute, decided as the pick loop decides it
+   (:func:`mvp_tasks.arm.clearance.grasp_heights`, one :class:`~mvp_tasks.datatypes.ExecutionRule`):
+   the Panda hand's footprint (:data:`~mvp_tasks.arm.clearance.PANDA_HAND_FILE`), asked to the
+   object's top at the grasp centre minus ``grasp_depth_m``, is raised over the scene's surface
+   as the grid map holds it (the top surface, a 1 mm height map of all geometry, walls included,
+   averaged over each ``clearance_cell_m`` cell) and must still reach ``min_grip_depth_m`` below
+   that top (or the floor); the hand may press ``surface_give_m`` into the surface (objects yield
+   to it, walls and floor do not); nothing else may lie over the grasp centre;
 4. near-duplicates (same object, same ``dedup_cell_m`` cell, same ``dedup_angle_deg`` bin)
    keep the most antipodal pair.
 
@@ -36,11 +37,14 @@ simulator).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import trimesh
 
+from mvp_tasks.arm.clearance import HandShape, grasp_heights
+from mvp_tasks.arm.tuning import WALL_MARGIN_M
+from mvp_tasks.datatypes import ExecutionRule, GridSpec, HeightField
 from mvp_tasks.perception.train.solids import (
     BinSpec,
     HeightMap,
@@ -59,11 +63,8 @@ class LabelConfig:
 
     max_opening_m: float = 0.08
     finger_clearance_m: float = 0.004
-    finger_thickness_m: float = 0.01
     jaw_length_m: float = 0.02
-    finger_length_m: float = 0.05
-    pad_offset_m: float = 0.005
-    min_fingertip_height_m: float = 0.005
+    surface_give_m: float = 0.01
     friction_coefficient: float = 0.5
     max_axis_tilt_deg: float = 20.0
     min_width_m: float = 0.002
@@ -71,21 +72,26 @@ class LabelConfig:
     min_samples_per_object: int = 200
     max_samples_per_object: int = 4000
     height_map_cell_m: float = 0.001
+    clearance_cell_m: float = 0.005
     dedup_cell_m: float = 0.004
     dedup_angle_deg: float = 15.0
 
     def __post_init__(self) -> None:
-        for name in ("max_opening_m", "finger_thickness_m", "jaw_length_m", "finger_length_m",
-                     "friction_coefficient", "sample_spacing_m", "height_map_cell_m",
+        for name in ("max_opening_m", "jaw_length_m", "friction_coefficient", "sample_spacing_m",
+                     "height_map_cell_m", "clearance_cell_m",
                      "dedup_cell_m", "dedup_angle_deg"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"LabelConfig.{name} must be > 0, got {getattr(self, name)}")
-        for name in ("finger_clearance_m", "pad_offset_m", "min_fingertip_height_m", "min_width_m"):
+        for name in ("finger_clearance_m", "surface_give_m", "min_width_m"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"LabelConfig.{name} must be >= 0, got {getattr(self, name)}")
         if not 0 <= self.max_axis_tilt_deg < 90:
             raise ValueError(f"LabelConfig.max_axis_tilt_deg must be in [0, 90), got "
                              f"{self.max_axis_tilt_deg}")
+        ratio = self.clearance_cell_m / self.height_map_cell_m
+        if abs(ratio - round(ratio)) > 1e-6:
+            raise ValueError(f"LabelConfig.clearance_cell_m must be a whole number of height_map_cell_m "
+                             f"({self.height_map_cell_m}), got {self.clearance_cell_m}")
         if not 1 <= self.min_samples_per_object <= self.max_samples_per_object:
             raise ValueError("LabelConfig: need 1 <= min_samples_per_object <= max_samples_per_object, "
                              f"got {self.min_samples_per_object}, {self.max_samples_per_object}")
@@ -174,47 +180,6 @@ def _antipodal_pairs(solid: Solid, rng: np.random.Generator, config: LabelConfig
     return {"c1": c1[ok], "c2": c2[ok], "score": np.maximum(angle1, angle2)[ok], "width": width[ok]}
 
 
-def _footprints(config: LabelConfig, centre_xy: np.ndarray, axis_xy: np.ndarray, half_width: np.ndarray,
-                step_m: float) -> tuple[np.ndarray, np.ndarray]:
-    """Sample points (x, y) under the two fingers (m, 2 F, J, 2) and between them (m, B, J, 2).
-
-    A finger spans ``finger_thickness_m`` along the axis from ``half_width + clearance`` out,
-    and ``jaw_length_m`` across it; between them is the closing region. Fingers are sampled
-    every ``step_m``, the closing region every 2 ``step_m`` along the axis.
-    """
-    c, th = config.finger_clearance_m, config.finger_thickness_m
-    finger = np.linspace(0.0, th, int(np.ceil(th / step_m)) + 1)[None] + (half_width + c)[:, None]
-    n_between = int(np.ceil((config.max_width_m + 2 * c) / (2 * step_m))) + 1
-    between = np.linspace(-1.0, 1.0, n_between)[None] * (half_width + c)[:, None]
-    t = np.linspace(-config.jaw_length_m / 2, config.jaw_length_m / 2,
-                    int(np.ceil(config.jaw_length_m / step_m)) + 1)
-    u = axis_xy[:, None, None, :]
-    v = np.stack([-axis_xy[:, 1], axis_xy[:, 0]], axis=1)[:, None, None, :]
-    c0 = centre_xy[:, None, None, :]
-    along = np.concatenate([-finger, finger], axis=1)
-    fingers = c0 + along[:, :, None, None] * u + t[None, None, :, None] * v
-    closing = c0 + between[:, :, None, None] * u + t[None, None, :, None] * v
-    return fingers, closing
-
-
-def _collision_free(hmap: HeightMap, centre_xy: np.ndarray, axis_xy: np.ndarray, half_width: np.ndarray,
-                    fingertip_z: np.ndarray, solid_index: np.ndarray, config: LabelConfig,
-                    step_m: float, chunk: int = 2048) -> np.ndarray:
-    """(M,) whether the fingers come down clear of everything (see the module docstring),
-    testing the height map at points ``step_m`` apart."""
-    free = np.zeros(len(centre_xy), bool)
-    for a in range(0, len(centre_xy), chunk):
-        sl = slice(a, a + chunk)
-        fingers, closing = _footprints(config, centre_xy[sl], axis_xy[sl], half_width[sl], step_m)
-        m = len(fingers)
-        z = fingertip_z[sl]
-        fingers_top = hmap.heights(fingers).reshape(m, -1).max(axis=1)
-        closing_top, others = hmap.heights_with_others(closing, solid_index[sl, None, None])
-        free[sl] = ((fingers_top < z) & (others.reshape(m, -1).max(axis=1) < z)
-                    & (closing_top.reshape(m, -1).max(axis=1) <= z + config.finger_length_m))
-    return free
-
-
 def _best_per_bin(keys: np.ndarray, score: np.ndarray) -> np.ndarray:
     """Sorted indices of the lowest ``score`` among rows with equal integer ``keys`` (M, k)."""
     if len(score) == 0:
@@ -234,14 +199,19 @@ def _bin_keys(object_index, centre_xy, angle, config: LabelConfig) -> np.ndarray
 
 
 def label_pile(parts: Sequence[Sequence[trimesh.Trimesh]], poses: np.ndarray, rng: np.random.Generator,
-               config: LabelConfig = LabelConfig(), bin_spec: BinSpec | None = None) -> WorldGrasps:
-    """Collision-free top-down antipodal grasps of a settled pile.
+               config: LabelConfig = LabelConfig(), bin_spec: BinSpec | None = None, hand: HandShape | None = None,
+               rule: ExecutionRule | None = None) -> WorldGrasps:
+    """Top-down antipodal grasps of a settled pile that ``hand`` (default: the Panda's) can execute by ``rule``
+    (default: the pick loop's defaults).
 
     ``parts[i]``: object i's convex parts in its own frame; ``poses`` (N, 7) [x, y, z, qw, qx,
     qy, qz] in the world (z up, floor at 0, bin centred at the origin). Leave out objects that
-    are not in the bin. ``object_index`` of the result indexes ``parts``.
+    are not in the bin. ``object_index`` of the result indexes ``parts``; ``fingertip_z_m`` is
+    where the fingertips go, at the height the grasp is executed.
     """
     bin_spec = BinSpec() if bin_spec is None else bin_spec
+    hand = HandShape.load() if hand is None else hand
+    rule = ExecutionRule() if rule is None else rule
     solids = [make_solid(p, pose_matrix(q)) for p, q in zip(parts, np.asarray(poses).reshape(-1, 7))]
     hmap = scene_height_map(solids, bin_spec, config.height_map_cell_m)
     found = []
@@ -254,26 +224,35 @@ def label_pile(parts: Sequence[Sequence[trimesh.Trimesh]], poses: np.ndarray, rn
     obj = cat["object"].astype(np.int64)
     centre = (c1 + c2) / 2
     d = (c2 - c1)[:, :2]
-    axis_xy = d / np.maximum(np.linalg.norm(d, axis=1), 1e-12)[:, None]
-    low = np.minimum(c1[:, 2], c2[:, 2])
-    fingertip = np.maximum(low - config.pad_offset_m, config.min_fingertip_height_m)
-    angle = np.mod(np.arctan2(axis_xy[:, 1], axis_xy[:, 0]), np.pi)
-    reachable = (low >= fingertip) & (np.maximum(c1[:, 2], c2[:, 2]) <= fingertip + config.finger_length_m)
-    cand = np.flatnonzero(reachable)
-    i, j = hmap.cells(centre[cand, :2])
-    cand = cand[hmap.owner[i, j] == obj[cand]]  # nothing else lies over the grasp centre
-    # a coarse sampling of the footprints first (a necessary condition), then the full one
-    for step_m in (5 * hmap.cell_m, hmap.cell_m):
-        free = _collision_free(hmap, centre[cand, :2], axis_xy[cand], cat["width"][cand] / 2,
-                               fingertip[cand], obj[cand], config, step_m)
-        cand = cand[free]
-    keep = cand[_best_per_bin(_bin_keys(obj[cand], centre[cand, :2], angle[cand], config),
-                              cat["score"][cand])]
+    angle = np.mod(np.arctan2(d[:, 1], d[:, 0]), np.pi)
+    i, j = hmap.cells(centre[:, :2])
+    cand = np.flatnonzero(hmap.owner[i, j] == obj)  # nothing else lies over the grasp centre
+    field = _height_field(hmap, bin_spec, config.clearance_cell_m)
+    rule = replace(rule, surface_clearance_m=rule.surface_clearance_m - config.surface_give_m)
+    # every 8th footprint sample first: a grasp it already rules out, the whole hand rules out
+    for shape in (hand.subsample(8), hand):
+        heights = grasp_heights(shape, field, np.c_[centre[cand, :2], hmap.top[i[cand], j[cand]]], angle[cand],
+                                cat["width"][cand], rule)
+        cand, fingertip = cand[heights.executable], heights.tcp_z_m[heights.executable] + hand.fingertip_dz
+    best = _best_per_bin(_bin_keys(obj[cand], centre[cand, :2], angle[cand], config), cat["score"][cand])
+    keep = cand[best]
     i, j = hmap.cells(centre[keep, :2])
     return WorldGrasps(center_m=centre[keep], surface_z_m=hmap.top[i, j], angle_rad=angle[keep],
                        width_m=cat["width"][keep], jaw_length_m=np.full(len(keep), config.jaw_length_m),
-                       fingertip_z_m=fingertip[keep], object_index=obj[keep],
+                       fingertip_z_m=fingertip[best], object_index=obj[keep],
                        contacts_m=np.stack([c1[keep], c2[keep]], axis=1))
+
+
+def _height_field(hmap: HeightMap, bin_spec: BinSpec, cell_m: float) -> HeightField:
+    """The scene as the hand's clearance reads it: the bin's walls with the pick loop's margin, and
+    the height map's top surface averaged over ``cell_m`` cells (as the grid map averages what the
+    camera sees of it)."""
+    k = int(round(cell_m / hmap.cell_m))
+    n = hmap.top.shape[0] // k
+    top = hmap.top[: n * k, : n * k].reshape(n, k, n, k).mean(axis=(1, 3))
+    grid = GridSpec(center_xy=(hmap.x0 + n * cell_m / 2, hmap.y0 + n * cell_m / 2), size_m=n * cell_m,
+                    cell_size_m=cell_m)
+    return HeightField(bin_spec.inner_m / 2, bin_spec.wall_height_m, WALL_MARGIN_M, (0.0, 0.0), top.T, grid)
 
 
 # ----------------------------------------------------------------------------- images
