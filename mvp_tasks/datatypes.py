@@ -192,15 +192,16 @@ class HeightField:
         h = np.full(len(xy), -np.inf)
         if self.heights_m is not None:
             idx = self.grid.cell_of(xy)
-            on = self.grid.contains(idx)
-            seen = self.heights_m[idx[on, 0], idx[on, 1]]
+            ix, iy, n = idx[:, 0], idx[:, 1], self.grid.cells
+            on = (ix >= 0) & (ix < n) & (iy >= 0) & (iy < n)  # grid.contains, column by column
+            seen = self.heights_m[ix[on], iy[on]]
             h[on] = np.where(np.isfinite(seen), seen, -np.inf)
         return h
 
     def is_wall(self, xy: np.ndarray) -> np.ndarray:
         """(N,) whether each world point counts as over a wall (or outside the bin)."""
         rel = np.abs(np.asarray(xy, dtype=np.float64) - np.asarray(self.bin_center_xy))
-        return np.any(rel > self.bin_half_m - self.wall_margin_m, axis=1)
+        return np.maximum(rel[:, 0], rel[:, 1]) > self.bin_half_m - self.wall_margin_m
 
 
 @dataclass(frozen=True)
