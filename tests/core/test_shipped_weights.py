@@ -94,3 +94,16 @@ def test_bf16_inference_agrees_with_fp32_on_the_shipped_resunet():
         GGCNNPredictor(network="resunet", precision="fp16")
     auto = GGCNNPredictor(network="resunet", num_threads=1, precision="auto")
     assert auto.precision == ("bf16" if native_bf16() else "fp32")
+
+
+def test_the_hand_checkpoint_loads_and_its_card_scores_every_height_band_beside_its_ceiling():
+    from mvp_tasks.perception.weights import WEIGHTS_DIR, load_weights
+
+    net, card = load_weights(WEIGHTS_DIR / "resunet_hand.pt")
+    assert card.network == "resunet" and card.data["recipes"][0]["first_pile_seed"] == 3_000_000
+    bands = card.metrics["test_iou_accuracy_by_camera_height_m"]
+    ceiling = card.metrics["test_label_ceiling_iou_accuracy_by_camera_height_m"]
+    assert set(bands) == set(ceiling) and len(bands) == 6
+    for band, figures in bands.items():
+        assert 0.0 <= figures["iou_accuracy"] <= ceiling[band]["iou_accuracy"] <= 1.0
+        assert figures["images"] == ceiling[band]["images"] > 0
