@@ -128,15 +128,13 @@ def ray_exit(solid: Solid, origins: np.ndarray, directions: np.ndarray, gap_m: f
 class HeightMap:
     """The highest geometry over each cell of a square grid (z up), walls and floor included.
 
-    ``top`` (H, W): the height; ``owner`` (H, W): which solid is the top (-1: floor or wall);
-    ``second`` (H, W): the highest of the others, so :meth:`heights_with_others` can leave one
-    object out. Cell (i, j) covers x in x0 + [j, j + 1) * cell, y in y0 + [i, i + 1) * cell.
+    ``top`` (H, W): the height; ``owner`` (H, W): which solid is the top (-1: floor or wall).
+    Cell (i, j) covers x in x0 + [j, j + 1) * cell, y in y0 + [i, i + 1) * cell.
     Points off the grid read the border cell (the wall: the grid reaches beyond it).
     """
 
     top: np.ndarray
     owner: np.ndarray
-    second: np.ndarray
     x0: float
     y0: float
     cell_m: float
@@ -147,18 +145,6 @@ class HeightMap:
         j = np.clip(((xy[..., 0] - self.x0) * (1.0 / self.cell_m)).astype(np.int64), 0, w - 1)
         i = np.clip(((xy[..., 1] - self.y0) * (1.0 / self.cell_m)).astype(np.int64), 0, h - 1)
         return i, j
-
-    def heights(self, xy: np.ndarray) -> np.ndarray:
-        i, j = self.cells(xy)
-        return self.top[i, j]
-
-    def heights_with_others(self, xy: np.ndarray, solid_index: np.ndarray
-                            ) -> tuple[np.ndarray, np.ndarray]:
-        """(all heights, heights with solid ``solid_index`` left out); the index broadcasts
-        against xy[..., 0]."""
-        i, j = self.cells(xy)
-        top = self.top[i, j]
-        return top, np.where(self.owner[i, j] == solid_index, self.second[i, j], top)
 
 
 def part_heights(normals: np.ndarray, offsets: np.ndarray, xy: np.ndarray) -> np.ndarray:
@@ -180,7 +166,6 @@ def scene_height_map(solids: Sequence[Solid], bin_spec: BinSpec, cell_m: float) 
     centres = x0 + (np.arange(n) + 0.5) * cell_m
     wall = (np.abs(centres)[:, None] > bin_spec.inner_m / 2) | (np.abs(centres)[None] > bin_spec.inner_m / 2)
     top = np.where(wall, bin_spec.wall_height_m, 0.0)
-    second = top.copy()
     owner = np.full((n, n), -1, np.int64)
     for k, solid in enumerate(solids):
         own = np.full((n, n), -np.inf)
@@ -196,7 +181,6 @@ def scene_height_map(solids: Sequence[Solid], bin_spec: BinSpec, cell_m: float) 
         ok = (vi >= 0) & (vi < n) & (vj >= 0) & (vj < n)
         np.maximum.at(own, (vi[ok], vj[ok]), solid.vertices[ok, 2])
         higher = own > top
-        second = np.where(higher, top, np.maximum(second, own))
         owner = np.where(higher, k, owner)
         top = np.where(higher, own, top)
-    return HeightMap(top, owner, second, x0, y0, cell_m)
+    return HeightMap(top, owner, x0, y0, cell_m)
