@@ -147,7 +147,8 @@ class GridSpec:
     def contains(self, ij: np.ndarray) -> np.ndarray:
         """Whether cell indices ``ij`` (..., 2) lie on the grid."""
         ij = np.asarray(ij)
-        return np.all((ij >= 0) & (ij < self.cells), axis=-1)
+        ix, iy, n = ij[..., 0], ij[..., 1], self.cells
+        return (ix >= 0) & (ix < n) & (iy >= 0) & (iy < n)  # column by column: no reduction over an axis
 
     def quality_values(self) -> np.ndarray:
         """The value each quality bin stands for: its centre, (N_q,)."""
@@ -192,9 +193,8 @@ class HeightField:
         h = np.full(len(xy), -np.inf)
         if self.heights_m is not None:
             idx = self.grid.cell_of(xy)
-            ix, iy, n = idx[:, 0], idx[:, 1], self.grid.cells
-            on = (ix >= 0) & (ix < n) & (iy >= 0) & (iy < n)  # grid.contains, column by column
-            seen = self.heights_m[ix[on], iy[on]]
+            on = self.grid.contains(idx)
+            seen = self.heights_m[idx[on, 0], idx[on, 1]]
             h[on] = np.where(np.isfinite(seen), seen, -np.inf)
         return h
 
