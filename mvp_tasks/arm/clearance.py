@@ -180,13 +180,26 @@ def yaw_options(hand: HandShape, field: HeightField | None, xy, tcp_z_m: float, 
     symmetric, the hand and its camera are not), each with how far the TCP asked to ``tcp_z_m``
     must rise to clear ``field`` at ``opening_m`` and stay above ``min_tcp_height_m``; with no
     field, only that height counts."""
-    yaws = np.array([angle_rad, angle_rad + np.pi])
-    need = np.full(2, float(min_tcp_height_m))
+    yaws, raised = _yaw_raises(hand, field, np.asarray(xy, dtype=np.float64).reshape(1, -1)[:, :2], [angle_rad],
+                               [opening_m], [tcp_z_m], min_tcp_height_m, fixture_clearance_m, surface_parts,
+                               surface_clearance_m)
+    return tuple(YawOption(float(y), float(r)) for y, r in zip(yaws[0], raised[0]))
+
+
+def _yaw_raises(hand: HandShape, field: HeightField | None, xy: np.ndarray, angle_rad, opening_m, tcp_z_m,
+                min_tcp_height_m: float, fixture_clearance_m: float, surface_parts: str,
+                surface_clearance_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`yaw_options` of K grasps: the yaws (K, 2), ``angle_rad`` and ``angle_rad + pi``, and
+    the raise each needs (K, 2)."""
+    angle_rad = np.asarray(angle_rad, dtype=np.float64).reshape(-1)
+    yaws = np.stack([angle_rad, angle_rad + np.pi], axis=1)
+    need = np.full(yaws.shape, float(min_tcp_height_m))
     if field is not None:
-        xy2 = np.repeat(np.asarray(xy, dtype=np.float64).reshape(1, -1)[:, :2], 2, axis=0)
-        need = np.maximum(need, lowest_tcp_heights(hand, field, xy2, yaws, opening_m, fixture_clearance_m,
-                                                   surface_clearance_m, surface_parts))
-    return tuple(YawOption(float(y), float(max(0.0, n - tcp_z_m))) for y, n in zip(yaws, need))
+        lowest = lowest_tcp_heights(hand, field, np.repeat(xy, 2, axis=0), yaws.reshape(-1),
+                                    np.repeat(np.asarray(opening_m, dtype=np.float64).reshape(-1), 2),
+                                    fixture_clearance_m, surface_clearance_m, surface_parts)
+        need = np.maximum(need, lowest.reshape(-1, 2))
+    return yaws, np.maximum(0.0, need - np.asarray(tcp_z_m, dtype=np.float64).reshape(-1, 1))
 
 
 @dataclass(frozen=True)
@@ -223,11 +236,9 @@ def grasp_heights(hand: HandShape, field: HeightField, center_xyz: np.ndarray, a
                          rule.min_tcp_height_m + FLOOR_TOLERANCE_M)
 
     def least_raise(opening: np.ndarray, which: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        xy = np.repeat(center_xyz[which, :2], 2, axis=0)
-        yaws = np.stack([angle_rad[which], angle_rad[which] + np.pi], axis=1)
-        need = lowest_tcp_heights(hand, field, xy, yaws.reshape(-1), np.repeat(opening[which], 2),
-                                  rule.fixture_clearance_m, rule.surface_clearance_m, rule.surface_parts).reshape(-1, 2)
-        raised = np.maximum(0.0, np.maximum(need, rule.min_tcp_height_m) - asked[which, None])
+        yaws, raised = _yaw_raises(hand, field, center_xyz[which, :2], angle_rad[which], opening[which],
+                                   asked[which], rule.min_tcp_height_m, rule.fixture_clearance_m, rule.surface_parts,
+                                   rule.surface_clearance_m)
         second = raised[:, 1] < raised[:, 0] - 1e-9
         return np.where(second, raised[:, 1], raised[:, 0]), np.where(second, yaws[:, 1], yaws[:, 0])
 
@@ -263,7 +274,7 @@ def choose_executable(candidates: Iterable[Grasp], hand: HandShape, field: Heigh
                               field, rule)
         if a == 0:
             fallback = (block[0], float(heights.opening_m[0]))
-    return _as_choice(*fallback[:1], 0, fallback[1], False, hand, field, rule)
+    return _as_choice(fallback[0], 0, fallback[1], False, hand, field, rule)
 
 
 def _as_choice(grasp: Grasp, rank: int, opening_m: float, executable: bool, hand: HandShape, field: HeightField,
