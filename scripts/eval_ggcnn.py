@@ -14,7 +14,10 @@
 Prints one JSON object. ``breakdown=true`` adds why the top grasps miss (``classify_grasp``:
 poor overlap, wrong angle, or off every label), the top-5 accuracy, the accuracy per
 camera-height band, and the accuracy with the predicted rectangle drawn with the gripper's
-jaw as the labels are (``<images>_iou_accuracy_gripper_jaw``). ``precision=bf16`` runs the
+jaw as the labels are (``<images>_iou_accuracy_gripper_jaw``), and that again with the peak
+searched up to the image's border (``<images>_iou_accuracy_hand``, also per band: the labels'
+own convention, whose ceiling is 100 %; the authors' figure keeps their jaw of width / 2 and
+their 20 px border). ``precision=bf16`` runs the
 forward passes in bfloat16 autocast, as ``perception.precision=bf16`` does at inference.
 ``oracle=true`` scores the images' own target maps instead of the network's outputs (through the
 same post-processing and peak search): the metric's ceiling on these labels, what a network
@@ -103,7 +106,8 @@ def evaluate(cfg) -> int:
             scored = sum(report["outcomes"].values())
             accuracy = report["outcomes"]["hit"] / scored if scored else float("nan")
             metrics = card_metrics(args.images, report.pop("loss"), accuracy, scored)
-            for figure in ("iou_accuracy_gripper_jaw", "iou_accuracy_by_camera_height_m"):  # card figures too
+            for figure in ("iou_accuracy_gripper_jaw", "iou_accuracy_hand",
+                           "iou_accuracy_by_camera_height_m"):  # card figures too
                 if report.get(figure) is not None:
                     metrics[f"{args.images}_{figure}"] = report[figure]
         else:
@@ -135,15 +139,18 @@ def breakdown(net, data: GraspShardDataset, paths: list[Path], indices: np.ndarr
     """``miss_breakdown`` of the images, plus the IoU-accuracy per ``band_m`` band of camera
     height where the shards record it (``camera_height_m``, scripts/make_grasp_dataset.py)."""
     report = miss_breakdown(net, data, indices, batch_size)
-    images, outcomes = report.pop("images"), report.pop("per_image")
+    images, outcomes, hand = report.pop("images"), report.pop("per_image"), report.pop("per_image_hand")
     arrays = [np.load(p) for p in paths]
     if all("camera_height_m" in a.files for a in arrays):
         heights = np.concatenate([a["camera_height_m"] for a in arrays])[images]
         hit = np.array([o == "hit" for o in outcomes])
+        hand_hit = None if hand is None else np.array(hand, dtype=bool)
         band = np.floor(heights / band_m + 1e-9).astype(int)
         report["iou_accuracy_by_camera_height_m"] = {
-            f"{b * band_m:.2f}-{(b + 1) * band_m:.2f}": {"iou_accuracy": float(hit[band == b].mean()),
-                                                       "images": int((band == b).sum())}
+            f"{b * band_m:.2f}-{(b + 1) * band_m:.2f}": {
+                "iou_accuracy": float(hit[band == b].mean()),
+                **({} if hand_hit is None else {"iou_accuracy_hand": float(hand_hit[band == b].mean())}),
+                "images": int((band == b).sum())}
             for b in sorted(set(band.tolist()))}
     return report
 

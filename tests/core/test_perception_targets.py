@@ -143,6 +143,10 @@ def test_detect_grasps_returns_the_quality_peaks():
     plateau = np.zeros_like(q)
     plateau[50:53, 50:53] = 0.5
     assert len(detect_grasps(plateau, angle, width, num_peaks=5)) == 1
+    whole = detect_grasps(q, angle, width, num_peaks=3, border_px=0)  # peaks up to the border
+    assert [(g.center_row, g.center_col) for g in whole] == [(5, 5), (40, 60), (70, 30)]
+    assert [(g.center_row, g.center_col) for g in detect_grasps(q, angle, width, num_peaks=3, border_px=6)] \
+        == [(40, 60), (70, 30)]
 
 
 def test_iou_accuracy_counts_images_with_a_matching_top_grasp():

@@ -5,6 +5,7 @@ grasps miss, and the held-out images a run validates and tests on."""
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import NamedTuple
 
 import numpy as np
 import torch
@@ -47,17 +48,29 @@ def _forward_batches(net: torch.nn.Module | None, data: GraspShardDataset, indic
             net.train()
 
 
-def top_grasps(raw: np.ndarray, data: GraspShardDataset, index: int, num_peaks: int = 1) -> list[GraspRect]:
+def top_grasps(raw: np.ndarray, data: GraspShardDataset, index: int, num_peaks: int = 1,
+               border_px: int | None = None) -> list[GraspRect]:
     """The best ``num_peaks`` grasps of image ``index`` from its raw outputs (4, S, S), after
-    GG-CNN's post-processing, best first."""
+    GG-CNN's post-processing, best first (``border_px``: :func:`~.targets.detect_grasps`')."""
     maps = postprocess(raw, invalid_mask(data.depth_m[index]), width_scale_px=data.width_scale_px)
-    return detect_grasps(maps.quality, maps.angle_rad, maps.width_px, num_peaks=num_peaks)
+    return detect_grasps(maps.quality, maps.angle_rad, maps.width_px, num_peaks=num_peaks,
+                         border_px=border_px)
+
+
+class _Scored(NamedTuple):
+    """One labelled image's top grasps: by the authors' peak search, and (where asked) by the
+    same search over the whole image, up to its border."""
+
+    index: int
+    labels: list[GraspRect]
+    found: list[GraspRect]
+    found_whole_image: list[GraspRect] | None
 
 
 def _score(net: torch.nn.Module | None, data: GraspShardDataset, indices: np.ndarray, batch_size: int,
-           num_peaks: int = 1) -> tuple[float, list[tuple[int, list[GraspRect], list[GraspRect]]]]:
-    """(mean loss over ``indices``, (index, labels, best ``num_peaks`` grasps) of each labelled
-    image) in one forward pass."""
+           num_peaks: int = 1, whole_image: bool = False) -> tuple[float, list[_Scored]]:
+    """(mean loss over ``indices``, the best ``num_peaks`` grasps of each labelled image) in
+    one forward pass."""
     losses, scored = [], []
     activation = getattr(net, "quality_activation", "none")
     for batch, out, y in _forward_batches(net, data, indices, batch_size):
@@ -66,7 +79,8 @@ def _score(net: torch.nn.Module | None, data: GraspShardDataset, indices: np.nda
         for k, i in enumerate(batch):
             labels = data.labels(i)
             if labels:
-                scored.append((i, labels, top_grasps(raw[k], data, i, num_peaks)))
+                whole = top_grasps(raw[k], data, i, 1, border_px=0) if whole_image else None
+                scored.append(_Scored(i, labels, top_grasps(raw[k], data, i, num_peaks), whole))
     return sum(losses) / max(len(indices), 1), scored
 
 
@@ -78,14 +92,14 @@ def evaluate(net: torch.nn.Module | None, data: GraspShardDataset, indices: np.n
     post-processing must match one of them (IoU > 0.25, angle within 30 degrees).
     """
     loss, scored = _score(net, data, indices, batch_size)
-    hits = sum(bool(found) and grasp_matches(found[0], labels) for _, labels, found in scored)
+    hits = sum(bool(s.found) and grasp_matches(s.found[0], s.labels) for s in scored)
     return loss, (hits / len(scored) if scored else float("nan")), len(scored)
 
 
 def _gripper_jaw_hit(data: GraspShardDataset, index: int, labels: list[GraspRect],
                      found: list[GraspRect]) -> bool:
-    """Whether image ``index``'s top grasp, drawn with the gripper's jaw at its own depth
-    (:meth:`~.dataset.GraspShardDataset.gripper_jaw_px`), matches a label."""
+    """Whether image ``index``'s top grasp ``found[0]``, drawn with the gripper's jaw at its own
+    depth (:meth:`~.dataset.GraspShardDataset.gripper_jaw_px`), matches a label."""
     if not found:
         return False
     top = found[0]
@@ -105,24 +119,28 @@ def miss_breakdown(net: torch.nn.Module | None, data: GraspShardDataset, indices
     ``grasp_matches(..., jaw="label")``), ``iou_accuracy_gripper_jaw`` (the top grasp drawn
     with the gripper's jaw at its own depth, as the labels are drawn:
     :meth:`~.dataset.GraspShardDataset.gripper_jaw_px`; None where the shards do not record
-    the camera), ``images`` (the labelled image indices) and
-    ``per_image`` (the top grasp's outcome of each). ``outcomes["hit"] / len(images)`` is
-    :func:`evaluate`'s IoU-accuracy.
+    the camera), ``iou_accuracy_hand`` (the same, the peak searched up to the image's border:
+    the figure scored as the labels are made, for this hand; None where the jaw is unknown),
+    ``images`` (the labelled image indices), ``per_image`` (the top grasp's outcome of each)
+    and ``per_image_hand`` (whether each hits by ``iou_accuracy_hand``'s rule; None where the
+    jaw is unknown). ``outcomes["hit"] / len(images)`` is :func:`evaluate`'s IoU-accuracy.
     """
-    loss, scored = _score(net, data, indices, batch_size, num_peaks)
-    images = [i for i, _, _ in scored]
-    per_image = [classify_grasp(found[0], labels) if found else "no_grasp" for _, labels, found in scored]
-    top_k_hits = sum(any(grasp_matches(g, labels) for g in found) for _, labels, found in scored)
-    label_jaw_hits = sum(bool(found) and grasp_matches(found[0], labels, jaw="label")
-                         for _, labels, found in scored)
-    gripper_jaw_hits = (sum(_gripper_jaw_hit(data, i, labels, found) for i, labels, found in scored)
-                        if all(data.knows_gripper_jaw(i) for i in images) else None)
+    loss, scored = _score(net, data, indices, batch_size, num_peaks, whole_image=True)
+    images = [s.index for s in scored]
+    per_image = [classify_grasp(s.found[0], s.labels) if s.found else "no_grasp" for s in scored]
+    top_k_hits = sum(any(grasp_matches(g, s.labels) for g in s.found) for s in scored)
+    label_jaw_hits = sum(bool(s.found) and grasp_matches(s.found[0], s.labels, jaw="label") for s in scored)
+    jaw_known = all(data.knows_gripper_jaw(i) for i in images)
+    gripper_jaw_hits = sum(_gripper_jaw_hit(data, s.index, s.labels, s.found) for s in scored) if jaw_known else None
+    per_image_hand = ([_gripper_jaw_hit(data, s.index, s.labels, s.found_whole_image) for s in scored]
+                      if jaw_known else None)
     counts = {name: per_image.count(name) for name in (*GRASP_OUTCOMES, "no_grasp")}
     share = (lambda hits: hits / len(images)) if images else (lambda hits: float("nan"))
     return {"loss": loss, "outcomes": counts, "top_k": num_peaks,
             "top_k_accuracy": share(top_k_hits), "iou_accuracy_label_jaw": share(label_jaw_hits),
             "iou_accuracy_gripper_jaw": None if gripper_jaw_hits is None else share(gripper_jaw_hits),
-            "images": images, "per_image": per_image}
+            "iou_accuracy_hand": None if per_image_hand is None else share(sum(per_image_hand)),
+            "images": images, "per_image": per_image, "per_image_hand": per_image_hand}
 
 
 def validation_split(n: int, max_val_images: int | None, rng: np.random.Generator

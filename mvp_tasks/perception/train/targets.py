@@ -220,20 +220,22 @@ def classify_grasp(predicted: GraspRect, labels: Sequence[GraspRect], iou_thresh
 
 def detect_grasps(quality: np.ndarray, angle_rad: np.ndarray, width_px: np.ndarray,
                   num_peaks: int = 1, min_distance_px: int = 20, threshold: float = 0.2,
-                  length_ratio: float = 0.5) -> list[GraspRect]:
+                  length_ratio: float = 0.5, border_px: int | None = None) -> list[GraspRect]:
     """Grasps at the strongest local maxima of ``quality``, best first.
 
     Like the authors' evaluation (skimage ``peak_local_max`` with min_distance=20,
-    threshold_abs=0.2): a peak is the maximum of its (2 d + 1)^2 window, at least d pixels
-    from the border, with quality >= ``threshold``; its jaw size is width * ``length_ratio``.
+    threshold_abs=0.2): a peak is the maximum of its (2 d + 1)^2 window, at least
+    ``border_px`` pixels from the border (None: d, skimage's ``exclude_border``), with
+    quality >= ``threshold``; its jaw size is width * ``length_ratio``.
     """
     q = np.asarray(quality, dtype=np.float32)
     d = int(min_distance_px)
+    b = d if border_px is None else int(border_px)
     local_max = cv2.dilate(q, np.ones((2 * d + 1, 2 * d + 1), np.uint8),
                            borderType=cv2.BORDER_REPLICATE)
     peaks = (q >= local_max) & (q >= threshold)
-    if d > 0:
-        peaks[:d], peaks[-d:], peaks[:, :d], peaks[:, -d:] = False, False, False, False
+    if b > 0:
+        peaks[:b], peaks[-b:], peaks[:, :b], peaks[:, -b:] = False, False, False, False
     rows, cols = np.nonzero(peaks)
     order = np.argsort(-q[rows, cols], kind="stable")
     found: list[GraspRect] = []
