@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
+from itertools import chain, takewhile
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -18,6 +21,10 @@ from mvp_tasks.validation import (
 #: paper's protocol, or a push (``arm.push_planning``).
 RECOVERIES = ("none", "push")
 
+if TYPE_CHECKING:
+    from mvp_tasks.datatypes import Grasp
+    from mvp_tasks.interfaces import GraspMap
+
 
 @dataclass
 class ExperimentSettings:
@@ -30,7 +37,10 @@ class ExperimentSettings:
     ``grasp_candidates``: how many of the map's best cells are checked, best first, for one the
     hand can execute (its fingers and body clear the walls and the observed surface while the
     fingertips still reach ``min_grip_depth_m`` below the grasp's surface, or as low as the floor
-    lets them); 1 executes the map's best grasp as it is. ``attempt_unexecutable`` (the paper's
+    lets them); 1 executes the map's best grasp as it is. ``min_candidate_quality``: the cells
+    checked after the best one must reach this quality, GG-CNN's own peak threshold (0.2, the
+    authors' evaluation): the search for an executable grasp stops where the detector no longer
+    calls a cell a grasp (0: every pickable cell). ``attempt_unexecutable`` (the paper's
     protocol): when none of them is executable, the best one is executed all the same (raised to
     clear the walls, its descent stops on contact and the gripper closes there), and a reach whose
     map has no cell to pick counts as a failed attempt (``NO_GRASP``); false: either ends the pile
@@ -53,6 +63,7 @@ class ExperimentSettings:
     max_reach_steps: int = 200
     grasp_depth_m: float = 0.01
     grasp_candidates: int = 1000
+    min_candidate_quality: float = 0.2
     min_grip_depth_m: float = 0.015
     align_wrist: bool = True
     attempt_unexecutable: bool = True
@@ -70,6 +81,7 @@ class ExperimentSettings:
             check_int(f"experiment.{name}", getattr(self, name), 0 if name in ("pile_start", "seed") else 1)
         check_optional_int("experiment.max_attempts", self.max_attempts, 1)
         check_in_range("experiment.min_quality", self.min_quality, 0.0, 1.0)
+        check_in_range("experiment.min_candidate_quality", self.min_candidate_quality, 0.0, 1.0)
         check_in_range("experiment.grasp_depth_m", self.grasp_depth_m, 0.0, 0.1, "m")
         check_in_range("experiment.min_grip_depth_m", self.min_grip_depth_m, 0.0, 0.1, "m")
         for name in ("align_wrist", "attempt_unexecutable", "judge_grasps", "record_video"):
@@ -87,3 +99,13 @@ class ExperimentSettings:
     def pile_seed(self, pile: int) -> int:
         """The seed of pile ``pile``: every configuration of a sweep sees the same piles."""
         return int(np.random.SeedSequence([self.seed, pile]).generate_state(1)[0] % (2**31))
+
+    def candidates_of(self, grasp_map: GraspMap) -> Iterator[Grasp]:
+        """The map's cells the pick loop checks, best first, for one the hand can execute: its
+        best cell, then the next ``grasp_candidates - 1`` while their quality reaches
+        ``min_candidate_quality``."""
+        cells = grasp_map.grasp_candidates(self.grasp_candidates)
+        best = next(cells, None)
+        if best is None:
+            return iter(())
+        return chain([best], takewhile(lambda g: g.quality >= self.min_candidate_quality, cells))
