@@ -17,3 +17,4 @@ selection: observed        # rank cells by their observations' mean quality (Eq.
 min_observations: 5        # observed: a cell needs this many observations to be picked ...
 min_width_m: 0.005         # ... and a mean width of at least this (floor pixels have ~0)
 outside_points: clip        # a point past the map: onto the nearest border cell (authors' code) | drop
+angle_rule: axial_mean     # a picked cell's angle: quality-weighted axial mean of its bins (authors' code) | mode

@@ -33,6 +33,7 @@ from mvp_tasks.validation import (
 SELECTIONS = ("observed", "prior")
 
 __all__ = [
+    "ANGLE_RULES",
     "OUTSIDE_POINTS",
     "SELECTIONS",
     "GridMap",
@@ -44,6 +45,8 @@ __all__ = [
 
 #: What ``GridMap.add_observation`` does with a point outside the map (see ``GridMap``).
 OUTSIDE_POINTS = ("drop", "clip")
+#: How a cell's grasp angle comes from its joint histogram (see ``GridMap``).
+ANGLE_RULES = ("axial_mean", "mode")
 
 
 class GridMap(GraspSelection):
@@ -70,6 +73,11 @@ class GridMap(GraspSelection):
     "drop" ignores it; "clip" adds it to the nearest border cell, as the authors' code does
     (``GridWorld.pos_to_cell`` clips the cell indices), so the outer ring collects what the camera
     sees past the map's edge.
+
+    ``angle_rule``: a picked cell's grasp angle is the quality-weighted axial mean of its angle
+    bins (``"axial_mean"``, the authors' code) or the centre of the angle bin holding the most
+    quality-weighted observations (``"mode"``: views that disagree do not average into an angle
+    none of them saw).
     """
 
     def __init__(
@@ -83,6 +91,7 @@ class GridMap(GraspSelection):
         min_observations: int = 5,
         min_width_m: float = 0.005,
         outside_points: str = "clip",
+        angle_rule: str = "axial_mean",
     ) -> None:
         spec = GridSpec() if spec is None else spec
         if not isinstance(spec, GridSpec):
@@ -101,6 +110,7 @@ class GridMap(GraspSelection):
         self.selection = check_choice("map.selection", selection, SELECTIONS)
         self.min_observations = check_int("map.min_observations", min_observations, 1)
         self.min_width_m = check_nonnegative("map.min_width_m", min_width_m)
+        self.angle_rule = check_choice("map.angle_rule", angle_rule, ANGLE_RULES)
 
         nq, na = spec.quality_bins, spec.angle_bins
         # Observed counts only (the prior is added when read). One extra "trash" cell at flat

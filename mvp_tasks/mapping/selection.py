@@ -77,7 +77,8 @@ class GraspSelection:
         entropy = cached[1][i, j] if cached and cached[0] == self._version else quality_entropy(qcounts)
         return Grasp(
             center_xyz=np.array([self._xs[i], self._ys[j], self._height_sum[k] / c]),
-            angle_rad=float(axial_mean_rad(self._avalues, weights)),
+            angle_rad=float(axial_mean_rad(self._avalues, weights) if self.angle_rule == "axial_mean"
+                            else self._avalues[int(np.argmax(weights))]),
             width_m=max(0.0, float(self._width_sum[k] / c)),
             quality=float(quality),
             entropy=float(entropy),

@@ -124,3 +124,19 @@ def test_failure_map_is_the_authors_update_rule():
     grid.add_failure(first)
     grid.clear_failures()
     np.testing.assert_array_equal(grid.failure_map, 0.0)
+
+
+def test_the_mode_angle_rule_keeps_the_angle_most_views_saw_where_the_mean_averages_them():
+    """Two views of one cell disagree: 300 observations at 10 degrees, 200 at 90. The authors' axial
+    mean lies between (an angle neither saw); ``angle_rule="mode"`` keeps the bin that holds more."""
+    grids = {rule: GridMap(GridSpec(), angle_rule=rule) for rule in ("axial_mean", "mode")}
+    xs, ys = GridSpec().cell_centers_m()
+    for grid in grids.values():
+        _observe(grid, (xs[30], ys[30]), 0.85, times=300, angle=math.radians(10))
+        _observe(grid, (xs[30], ys[30]), 0.85, times=200, angle=math.radians(90))
+    mean, mode = (grids[rule].best_grasp().angle_rad for rule in ("axial_mean", "mode"))
+    assert mode == pytest.approx(math.radians(15))  # bin 1 of 18 (10-20 deg): its centre
+    assert math.radians(20) < mean < math.radians(80)  # between the two views' angles
+    assert grids["mode"].best_grasp().quality == grids["axial_mean"].best_grasp().quality
+    with pytest.raises(ValueError, match=r"map.angle_rule must be one of \['axial_mean', 'mode'\], got 'median'"):
+        GridMap(GridSpec(), angle_rule="median")
