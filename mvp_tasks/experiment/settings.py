@@ -38,9 +38,9 @@ class ExperimentSettings:
     hand can execute (its fingers and body clear the walls and the observed surface while the
     fingertips still reach ``min_grip_depth_m`` below the grasp's surface, or as low as the floor
     lets them); 1 executes the map's best grasp as it is. ``min_candidate_quality``: the cells
-    checked after the best one must reach this quality, GG-CNN's own peak threshold (0.2, the
-    authors' evaluation): the search for an executable grasp stops where the detector no longer
-    calls a cell a grasp (0: every pickable cell). ``attempt_unexecutable`` (the paper's
+    checked after the best one must reach this quality (0, the default: every pickable cell; 0.2
+    is GG-CNN's own peak threshold): the search for an executable grasp stops where the
+    detector no longer calls a cell a grasp. ``attempt_unexecutable`` (the paper's
     protocol): when none of them is executable, the best one is executed all the same (raised to
     clear the walls, its descent stops on contact and the gripper closes there), and a reach whose
     map has no cell to pick counts as a failed attempt (``NO_GRASP``); false: either ends the pile
@@ -63,7 +63,7 @@ class ExperimentSettings:
     max_reach_steps: int = 200
     grasp_depth_m: float = 0.01
     grasp_candidates: int = 1000
-    min_candidate_quality: float = 0.2
+    min_candidate_quality: float = 0.0
     min_grip_depth_m: float = 0.015
     align_wrist: bool = True
     attempt_unexecutable: bool = True

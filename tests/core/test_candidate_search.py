@@ -26,21 +26,21 @@ def _qualities(settings: ExperimentSettings, qualities) -> list[float]:
 
 
 def test_the_search_stops_where_the_detector_no_longer_calls_a_cell_a_grasp():
-    settings = ExperimentSettings()
-    assert settings.min_candidate_quality == 0.2  # GG-CNN's peak threshold
+    settings = ExperimentSettings(min_candidate_quality=0.2)  # GG-CNN's peak threshold
     assert _qualities(settings, [0.9, 0.5, 0.2, 0.19, 0.05]) == [0.9, 0.5, 0.2]
-    assert _qualities(ExperimentSettings(min_candidate_quality=0.0), [0.9, 0.05, 0.0]) == [0.9, 0.05, 0.0]
+    assert ExperimentSettings().min_candidate_quality == 0.0  # the default checks every cell
+    assert _qualities(ExperimentSettings(), [0.9, 0.05, 0.0]) == [0.9, 0.05, 0.0]
     assert _qualities(ExperimentSettings(grasp_candidates=2), [0.9, 0.5, 0.3]) == [0.9, 0.5]
 
 
 def test_the_best_cell_is_always_checked_and_an_empty_map_gives_none():
-    assert _qualities(ExperimentSettings(), [0.1, 0.05]) == [0.1]
+    assert _qualities(ExperimentSettings(min_candidate_quality=0.2), [0.1, 0.05]) == [0.1]
     assert _qualities(ExperimentSettings(), []) == []
 
 
 def test_cells_under_the_threshold_are_never_made():
     cells = Map([0.9, 0.1] + [0.05] * 100)
-    assert len(list(ExperimentSettings().candidates_of(cells))) == 1 and cells.made == 2
+    assert len(list(ExperimentSettings(min_candidate_quality=0.2).candidates_of(cells))) == 1 and cells.made == 2
 
 
 def test_a_bad_threshold_is_named():
