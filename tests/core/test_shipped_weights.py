@@ -107,3 +107,6 @@ def test_the_hand_checkpoint_loads_and_its_card_scores_every_height_band_beside_
     for band, figures in bands.items():
         assert 0.0 <= figures["iou_accuracy"] <= ceiling[band]["iou_accuracy"] <= 1.0
         assert figures["images"] == ceiling[band]["images"] > 0
+        # the hand figure (the gripper's jaw, peaks up to the border): the labels score every image
+        assert 0.0 <= figures["iou_accuracy_hand"] <= ceiling[band]["iou_accuracy_hand"] == 1.0
+    assert card.metrics["test_label_ceiling_iou_accuracy_hand"] == 1.0

@@ -86,3 +86,8 @@ def test_eval_breakdown_bands_accuracy_by_camera_height(two_runs):
         lo, hi = (float(v) for v in name.split("-"))
         assert any(lo <= h < hi for h in heights)
         assert 0.0 <= bands[name]["iou_accuracy"] <= 1.0
+        assert 0.0 <= bands[name]["iou_accuracy_hand"] <= 1.0
+    # the labels' own maps, drawn with the gripper's jaw and searched to the border, hit every image
+    ceiling = eval_ggcnn.breakdown(None, data, paths, np.arange(len(data)), batch_size=2, band_m=0.05)
+    assert ceiling["iou_accuracy_hand"] == 1.0
+    assert all(b["iou_accuracy_hand"] == 1.0 for b in ceiling["iou_accuracy_by_camera_height_m"].values())
