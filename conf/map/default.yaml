@@ -18,3 +18,4 @@ min_observations: 5        # observed: a cell needs this many observations to be
 min_width_m: 0.005         # ... and a mean width of at least this (floor pixels have ~0)
 outside_points: clip        # a point past the map: onto the nearest border cell (authors' code) | drop
 angle_rule: axial_mean     # a picked cell's angle: quality-weighted axial mean of its bins (authors' code) | mode
+view_weighting: pixels     # every point counts the same in a picked cell's statistics (authors' code) | per_view (each view once per cell)

@@ -21,6 +21,7 @@ import numpy as np
 from mvp_tasks.mapping.binning import PointBinner
 from mvp_tasks.mapping.grid_maths import GridSpec, axial_mean_rad, halve_direction, quality_entropy
 from mvp_tasks.mapping.selection import GraspSelection
+from mvp_tasks.mapping.view_weights import PerViewSums
 from mvp_tasks.validation import (
     check_choice,
     check_fraction,
@@ -36,6 +37,7 @@ __all__ = [
     "ANGLE_RULES",
     "OUTSIDE_POINTS",
     "SELECTIONS",
+    "VIEW_WEIGHTINGS",
     "GridMap",
     "GridSpec",
     "axial_mean_rad",
@@ -47,6 +49,8 @@ __all__ = [
 OUTSIDE_POINTS = ("drop", "clip")
 #: How a cell's grasp angle comes from its joint histogram (see ``GridMap``).
 ANGLE_RULES = ("axial_mean", "mode")
+#: How much a point weighs in the statistics a cell is picked by (see ``GridMap``).
+VIEW_WEIGHTINGS = ("pixels", "per_view")
 
 
 class GridMap(GraspSelection):
@@ -78,6 +82,13 @@ class GridMap(GraspSelection):
     bins (``"axial_mean"``, the authors' code) or the centre of the angle bin holding the most
     quality-weighted observations (``"mode"``: views that disagree do not average into an angle
     none of them saw).
+
+    ``view_weighting``: every point weighs the same in the picked cell's quality, angle, width
+    and height (``"pixels"``, the authors' code), or a view's points in a cell share one unit of
+    weight (``"per_view"``, :mod:`~mvp_tasks.mapping.view_weights`: a view from low down, with
+    many pixels in each cell, counts no more than one from high up). Needs
+    ``selection="observed"``; the histograms, the entropy and ``min_observations`` count points
+    either way.
     """
 
     def __init__(
@@ -92,6 +103,7 @@ class GridMap(GraspSelection):
         min_width_m: float = 0.005,
         outside_points: str = "clip",
         angle_rule: str = "axial_mean",
+        view_weighting: str = "pixels",
     ) -> None:
         spec = GridSpec() if spec is None else spec
         if not isinstance(spec, GridSpec):
@@ -111,6 +123,11 @@ class GridMap(GraspSelection):
         self.min_observations = check_int("map.min_observations", min_observations, 1)
         self.min_width_m = check_nonnegative("map.min_width_m", min_width_m)
         self.angle_rule = check_choice("map.angle_rule", angle_rule, ANGLE_RULES)
+        self.view_weighting = check_choice("map.view_weighting", view_weighting, VIEW_WEIGHTINGS)
+        if self.view_weighting == "per_view" and self.selection != "observed":
+            raise ValueError(f"map.view_weighting='per_view' needs map.selection='observed', "
+                             f"got selection={selection!r}")
+        self._per_view = PerViewSums(spec) if self.view_weighting == "per_view" else None
 
         nq, na = spec.quality_bins, spec.angle_bins
         # Observed counts only (the prior is added when read). One extra "trash" cell at flat
@@ -140,6 +157,8 @@ class GridMap(GraspSelection):
         ``keep_failures`` is False (a new pile)."""
         for a in (self._q_buf, self._j_buf, self._w_buf, self._h_buf):
             a.fill(0.0)
+        if self._per_view is not None:
+            self._per_view.reset()
         self.ignored_points = 0
         self._version += 1
         if not keep_failures:
@@ -222,6 +241,8 @@ class GridMap(GraspSelection):
         np.add.at(self._j_buf, index, 1.0)
         np.add.at(self._w_buf, cell, binned.width_m)
         np.add.at(self._h_buf, cell, binned.height_m)
+        if self._per_view is not None:
+            self._per_view.add(binned)
         return ignored
 
     def add_failure(self, xy) -> None:

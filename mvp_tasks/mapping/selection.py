@@ -14,7 +14,8 @@ from mvp_tasks.validation import check_int
 
 class GraspSelection:
     """The ranking and grasps of :class:`~mvp_tasks.mapping.grid_map.GridMap`, a mixin over its
-    histograms (``_q_obs``, ``_j_obs``), sums, failure map, cache and selection settings."""
+    histograms (``_q_obs``, ``_j_obs``), sums, per-view sums (``_per_view``, None unless
+    ``view_weighting="per_view"``), failure map, cache and selection settings."""
 
     def selection_score(self) -> np.ndarray:
         """(J, K): the score ``best_grasp`` ranks cells by, -inf where a cell may not be picked.
@@ -32,6 +33,9 @@ class GraspSelection:
         e, n = self.edge_cells, self.spec.cells
         if self.selection == "prior":
             quality, allowed = mean, count > 0
+        elif self._per_view is not None:
+            quality, width = (self._per_view.mean(name).reshape(count.shape) for name in ("quality", "width"))
+            allowed = (count >= self.min_observations) & (width >= self.min_width_m)
         else:
             sums = self._q_obs @ self._qvalues
             quality = sums / np.maximum(count, 1)
@@ -69,17 +73,23 @@ class GraspSelection:
         n = self.spec.cells
         i, j = divmod(k, n)
         c = count[i, j]
-        weights = self._j_obs[i, j] @ self._qvalues
         qcounts = self._q_obs[i, j] + self.spec.prior_count * self.spec.angle_bins
-        quality = mean[i, j] if self.selection == "prior" else float(self._q_obs[i, j] @ self._qvalues / c)
+        if self._per_view is not None:
+            views = self._per_view
+            weights = views.angle_weights(k)
+            quality, width, height = (float(views.mean(name)[k]) for name in ("quality", "width", "height"))
+        else:
+            weights = self._j_obs[i, j] @ self._qvalues
+            quality = mean[i, j] if self.selection == "prior" else float(self._q_obs[i, j] @ self._qvalues / c)
+            width, height = float(self._width_sum[k] / c), float(self._height_sum[k] / c)
         quality = min(1.0, max(0.0, quality - self._failure[i, j]))
         cached = self._cache.get("entropy")
         entropy = cached[1][i, j] if cached and cached[0] == self._version else quality_entropy(qcounts)
         return Grasp(
-            center_xyz=np.array([self._xs[i], self._ys[j], self._height_sum[k] / c]),
+            center_xyz=np.array([self._xs[i], self._ys[j], height]),
             angle_rad=float(axial_mean_rad(self._avalues, weights) if self.angle_rule == "axial_mean"
                             else self._avalues[int(np.argmax(weights))]),
-            width_m=max(0.0, float(self._width_sum[k] / c)),
+            width_m=max(0.0, width),
             quality=float(quality),
             entropy=float(entropy),
         )

@@ -140,3 +140,31 @@ def test_the_mode_angle_rule_keeps_the_angle_most_views_saw_where_the_mean_avera
     assert grids["mode"].best_grasp().quality == grids["axial_mean"].best_grasp().quality
     with pytest.raises(ValueError, match=r"map.angle_rule must be one of \['axial_mean', 'mode'\], got 'median'"):
         GridMap(GridSpec(), angle_rule="median")
+
+
+def test_per_view_weighting_counts_each_view_once_per_cell_and_leaves_the_histograms_alone():
+    """A low view puts 100 points into a cell (quality bin 0.95, width 4 cm), a high one 4 points
+    (0.15, 8 cm). By pixels the low view decides; per view each is half of the cell's statistics."""
+    grids = {w: GridMap(GridSpec(), view_weighting=w, min_observations=1) for w in ("pixels", "per_view")}
+    xs, ys = GridSpec().cell_centers_m()
+    for grid in grids.values():
+        _observe(grid, (xs[30], ys[30]), 0.95, times=100, z=0.02, width=0.04)
+        _observe(grid, (xs[30], ys[30]), 0.15, times=4, z=0.04, width=0.08)
+    pixels, per_view = grids["pixels"].best_grasp(), grids["per_view"].best_grasp()
+    assert pixels.quality == pytest.approx((100 * 0.95 + 4 * 0.15) / 104)
+    assert per_view.quality == pytest.approx((0.95 + 0.15) / 2)
+    assert per_view.width_m == pytest.approx(0.06) and per_view.center_xyz[2] == pytest.approx(0.03)
+    assert pixels.width_m == pytest.approx((100 * 0.04 + 4 * 0.08) / 104)
+    np.testing.assert_array_equal(grids["pixels"].entropy(), grids["per_view"].entropy())
+    np.testing.assert_array_equal(grids["pixels"].observation_count, grids["per_view"].observation_count)
+    score = grids["per_view"].selection_score()
+    assert score[30, 30] == pytest.approx(0.55) and np.isinf(score[10, 10])
+    grids["per_view"].reset()
+    assert grids["per_view"].best_grasp() is None
+
+
+def test_per_view_weighting_needs_the_observed_selection():
+    with pytest.raises(ValueError, match=r"map.view_weighting='per_view' needs map.selection='observed', got selection='prior'"):
+        GridMap(GridSpec(), view_weighting="per_view", selection="prior")
+    with pytest.raises(ValueError, match=r"map.view_weighting must be one of \['pixels', 'per_view'\], got 'views'"):
+        GridMap(GridSpec(), view_weighting="views")
