@@ -75,9 +75,8 @@ class GraspSelection:
         c = count[i, j]
         qcounts = self._q_obs[i, j] + self.spec.prior_count * self.spec.angle_bins
         if self._per_view is not None:
-            views = self._per_view
-            weights = views.angle_weights(k)
-            quality, width, height = (float(views.mean(name)[k]) for name in ("quality", "width", "height"))
+            weights = self._per_view.angle_weights(k)
+            quality, width, height = self._per_view.cell_means(k)
         else:
             weights = self._j_obs[i, j] @ self._qvalues
             quality = mean[i, j] if self.selection == "prior" else float(self._q_obs[i, j] @ self._qvalues / c)

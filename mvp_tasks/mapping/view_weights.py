@@ -55,6 +55,11 @@ class PerViewSums:
         sums = {"quality": self._quality, "width": self._width, "height": self._height}[name][: self.cells]
         return sums / np.maximum(self.views(), 1.0)
 
+    def cell_means(self, k: int) -> tuple[float, float, float]:
+        """Cell ``k``'s per-view mean quality, width and height (one cell of :meth:`mean`)."""
+        views = max(float(self._views[k]), 1.0)
+        return float(self._quality[k]) / views, float(self._width[k]) / views, float(self._height[k]) / views
+
     def angle_weights(self, k: int) -> np.ndarray:
         """(N_phi,): cell ``k``'s per-view-weighted quality in each angle bin."""
         return self._angle[k * self.angle_bins:(k + 1) * self.angle_bins]
