@@ -10,7 +10,7 @@ from typing import NamedTuple
 import numpy as np
 import torch
 
-from mvp_tasks.perception.preprocessing import invalid_mask, postprocess
+from mvp_tasks.perception.preprocessing import PostprocessedMaps, invalid_mask, postprocess
 from mvp_tasks.perception.train.dataset import GraspShardDataset
 from mvp_tasks.perception.train.losses import loss_terms
 from mvp_tasks.perception.train.targets import (
@@ -48,13 +48,15 @@ def _forward_batches(net: torch.nn.Module | None, data: GraspShardDataset, indic
             net.train()
 
 
-def top_grasps(raw: np.ndarray, data: GraspShardDataset, index: int, num_peaks: int = 1,
-               border_px: int | None = None) -> list[GraspRect]:
-    """The best ``num_peaks`` grasps of image ``index`` from its raw outputs (4, S, S), after
-    GG-CNN's post-processing, best first (``border_px``: :func:`~.targets.detect_grasps`')."""
-    maps = postprocess(raw, invalid_mask(data.depth_m[index]), width_scale_px=data.width_scale_px)
-    return detect_grasps(maps.quality, maps.angle_rad, maps.width_px, num_peaks=num_peaks,
-                         border_px=border_px)
+def grasp_maps(raw: np.ndarray, data: GraspShardDataset, index: int) -> PostprocessedMaps:
+    """Image ``index``'s grasp maps from its raw outputs (4, S, S), after GG-CNN's post-processing."""
+    return postprocess(raw, invalid_mask(data.depth_m[index]), width_scale_px=data.width_scale_px)
+
+
+def top_grasps(maps: PostprocessedMaps, num_peaks: int = 1, border_px: int | None = None) -> list[GraspRect]:
+    """The best ``num_peaks`` grasps of post-processed ``maps``, best first (``border_px``:
+    :func:`~.targets.detect_grasps`')."""
+    return detect_grasps(maps.quality, maps.angle_rad, maps.width_px, num_peaks=num_peaks, border_px=border_px)
 
 
 class _Scored(NamedTuple):
@@ -79,8 +81,9 @@ def _score(net: torch.nn.Module | None, data: GraspShardDataset, indices: np.nda
         for k, i in enumerate(batch):
             labels = data.labels(i)
             if labels:
-                whole = top_grasps(raw[k], data, i, 1, border_px=0) if whole_image else None
-                scored.append(_Scored(i, labels, top_grasps(raw[k], data, i, num_peaks), whole))
+                maps = grasp_maps(raw[k], data, i)
+                whole = top_grasps(maps, 1, border_px=0) if whole_image else None
+                scored.append(_Scored(i, labels, top_grasps(maps, num_peaks), whole))
     return sum(losses) / max(len(indices), 1), scored
 
 
