@@ -29,6 +29,7 @@ settle_timeout_s: 1.0
 avoid_walls: true             # raise grasps so that the 20 cm hand and its fingers clear walls, floor and surface
 wall_clearance_m: 0.005       # above the walls and the floor
 surface_parts: hand           # what must clear the observed surface: hand | fingers (the palm may push objects aside)
+surface_give_m: 0.0           # ... or may press this far into it (the ground truth's labels let it press 1 cm)
 # pushing (experiment.recovery=push): the closed fingertips press on an object and drag it
 push_speed_mps: 0.05          # the drag's top TCP speed
 push_press_m: 0.005           # the drag runs this far below where the fingertips met the object

@@ -82,7 +82,7 @@ class Grasping:
         """The rule :meth:`choose_grasp` decides by, with this arm's opening, floor and clearance
         settings (the ground truth's labels use the same one)."""
         return ExecutionRule(grasp_depth_m, min_grip_depth_m, self.grasp_width_margin_m, self.max_opening_m,
-                             self.min_tcp_height_m, self.wall_clearance_m, self.surface_parts)
+                             self.min_tcp_height_m, self.wall_clearance_m, self.surface_parts, -self.surface_give_m)
 
     def as_choice(self, grasp: Grasp, surface: HeightField | None = None, yaw_rad: float | None = None
                   ) -> ExecutableChoice:
@@ -92,7 +92,7 @@ class Grasping:
         opening = self.opening_for(grasp)
         field = (self.height_field() if surface is None else surface) if self.avoid_walls else None
         yaws = yaw_options(self.hand_shape, field, grasp.center_xyz, grasp.center_xyz[2], grasp.angle_rad, opening,
-                           self.min_tcp_height_m, self.wall_clearance_m, self.surface_parts)
+                           self.min_tcp_height_m, self.wall_clearance_m, self.surface_parts, -self.surface_give_m)
         if yaw_rad is not None:
             if abs(np.sin(yaw_rad - grasp.angle_rad)) > 1e-6:
                 raise ValueError(f"execute_grasp: yaw_rad must be the grasp's angle {grasp.angle_rad} or that + pi, "

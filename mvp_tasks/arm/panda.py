@@ -84,7 +84,9 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
     hand is ~20 cm long along the finger axis) clear the bin walls and the floor by
     ``wall_clearance_m`` and the observed surface it is given (``arm.clearance``), the observed
     surface by the fingers only (``surface_parts="fingers"``: the palm pushes aside the objects
-    it meets, and stops on contact) or by the whole hand (``"hand"``); ``approach_speed_mps``: the
+    it meets, and stops on contact) or by the whole hand (``"hand"``), which may press
+    ``surface_give_m`` into that surface (objects yield to the hand; walls and floor do not);
+    ``approach_speed_mps``: the
     TCP's top speed on the way from the last view to the pre-grasp (the paper's end-effector speed,
     so that every controller approaches as it reaches; None: the joint limits alone);
     ``squeeze_m``: when closing, the fingers' drive target goes this far past closed (below the
@@ -104,7 +106,7 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
                  gripper_speed_mps: float = 0.1, collision_force_n: float = 50.0,
                  contact_stop_force_n: float = 20.0, settle_timeout_s: float = 1.0,
                  avoid_walls: bool = True, wall_clearance_m: float = 0.005, surface_parts: str = "hand",
-                 approach_speed_mps: float | None = 0.1, squeeze_m: float = 0.01, push_speed_mps: float = 0.05,
+                 surface_give_m: float = 0.0, approach_speed_mps: float | None = 0.1, squeeze_m: float = 0.01, push_speed_mps: float = 0.05,
                  push_press_m: float = 0.005, seed: int = 0):
         positive = dict(speed_mps=speed_mps, control_period_s=control_period_s, z_max_m=z_max_m,
                         z_min_m=z_min_m, pregrasp_height_m=pregrasp_height_m,
@@ -121,7 +123,8 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
         check_fraction("arm.acceleration_scale", acceleration_scale)
         check_in_range("arm.max_opening_m", max_opening_m, 0.0, PANDA_MAX_OPENING_M, "m", low_open=True)
         for name, value in dict(start_jitter_m=start_jitter_m, grasp_width_margin_m=grasp_width_margin_m,
-                                wall_clearance_m=wall_clearance_m, push_press_m=push_press_m).items():
+                                wall_clearance_m=wall_clearance_m, push_press_m=push_press_m,
+                                surface_give_m=surface_give_m).items():
             check_nonnegative(f"arm.{name}", value)
         self.speed_mps = float(speed_mps)
         self.control_period_s = float(control_period_s)
@@ -145,6 +148,7 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
         self.avoid_walls = check_bool("arm.avoid_walls", avoid_walls)
         self.wall_clearance_m = float(wall_clearance_m)
         self.surface_parts = check_choice("arm.surface_parts", surface_parts, SURFACE_PARTS)
+        self.surface_give_m = float(surface_give_m)
         self.approach_speed_mps = None if approach_speed_mps is None else check_positive(
             "arm.approach_speed_mps", approach_speed_mps)
         self.squeeze_m = float(squeeze_m)
@@ -267,7 +271,8 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
         (default: the bin's walls and floor) and ``min_tcp_height_m``."""
         field = self.height_field() if surface is None else surface
         return max(self.min_tcp_height_m, lowest_tcp_height(self.hand_shape, field, xy, angle_rad, opening_m,
-                                                            self.wall_clearance_m, 0.0, self.surface_parts))
+                                                            self.wall_clearance_m, -self.surface_give_m,
+                                                            self.surface_parts))
 
     # ------------------------------------------------------------------ state
 

@@ -172,7 +172,7 @@ def test_the_execution_rules_defaults_are_the_configs():
     arm, experiment = OmegaConf.load(root / "arm/panda.yaml"), OmegaConf.load(root / "experiment/default.yaml")
     assert ExecutionRule() == ExecutionRule(experiment.grasp_depth_m, experiment.min_grip_depth_m,
                                             arm.grasp_width_margin_m, arm.max_opening_m, arm.min_tcp_height_m,
-                                            arm.wall_clearance_m, arm.surface_parts)
+                                            arm.wall_clearance_m, arm.surface_parts, -arm.surface_give_m)
 
 
 def test_a_shape_round_trips_through_its_file_and_thins_to_a_lower_bound(tmp_path):

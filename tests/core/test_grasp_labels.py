@@ -152,6 +152,21 @@ def test_every_label_is_a_grasp_the_pick_loop_would_execute():
     assert not all(strict)
 
 
+def test_a_rule_that_already_gives_is_not_given_twice():
+    """``arm.surface_give_m`` up to the labels' own give leaves the labels as they are; a larger
+    one lets the labels' hand press as far as the pick loop's does."""
+    scene = [(_box((0.05, 0.06, 0.04)), _pose(0.0, 0.0, 0.02, 0.3)),
+             (_box((0.03, 0.10, 0.07)), _pose(0.075, 0.02, 0.035, -0.2))]
+    parts, poses = [o[0] for o in scene], np.array([o[1] for o in scene])
+
+    def labels(rule):
+        return label_pile(parts, poses, np.random.default_rng(0), LabelConfig(), BIN, rule=rule)
+
+    plain, same = labels(ExecutionRule()), labels(ExecutionRule(surface_clearance_m=-LabelConfig().surface_give_m))
+    np.testing.assert_array_equal(plain.center_m, same.center_m)
+    assert len(labels(ExecutionRule(surface_clearance_m=-0.03))) > len(plain)
+
+
 def test_object_lying_on_top_blocks_the_grasps_under_it():
     box = (_box((0.05, 0.12, 0.04)), _pose(0.0, 0.0, 0.02))
     plate = (_box((0.12, 0.03, 0.01)), _pose(0.0, 0.0, 0.045))  # across the box's middle

@@ -17,8 +17,8 @@ casts and height maps through the parts' half-space form ``n . p <= d``. The alg
    object's top at the grasp centre minus ``grasp_depth_m``, is raised over the scene's surface
    as the grid map holds it (the top surface, a 1 mm height map of all geometry, walls included,
    averaged over each ``clearance_cell_m`` cell) and must still reach ``min_grip_depth_m`` below
-   that top (or the floor); the hand may press ``surface_give_m`` into the surface (objects yield
-   to it, walls and floor do not); nothing else may lie over the grasp centre;
+   that top (or the floor); the hand may press ``surface_give_m`` into the surface, or as far as
+   the rule lets it if that is further (objects yield to it, walls and floor do not); nothing else may lie over the grasp centre;
 4. near-duplicates (same object, same ``dedup_cell_m`` cell, same ``dedup_angle_deg`` bin)
    keep the most antipodal pair.
 
@@ -228,7 +228,7 @@ def label_pile(parts: Sequence[Sequence[trimesh.Trimesh]], poses: np.ndarray, rn
     i, j = hmap.cells(centre[:, :2])
     cand = np.flatnonzero(hmap.owner[i, j] == obj)  # nothing else lies over the grasp centre
     field = _height_field(hmap, bin_spec, config.clearance_cell_m)
-    rule = replace(rule, surface_clearance_m=rule.surface_clearance_m - config.surface_give_m)
+    rule = replace(rule, surface_clearance_m=min(rule.surface_clearance_m, -config.surface_give_m))
     # every 8th footprint sample first: a grasp it already rules out, the whole hand rules out
     for shape in (hand.subsample(8), hand):
         heights = grasp_heights(shape, field, np.c_[centre[cand, :2], hmap.top[i[cand], j[cand]]], angle[cand],
