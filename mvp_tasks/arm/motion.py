@@ -43,6 +43,8 @@ class JointMotion:
         self._speeds = np.abs(self._qpos() - before) / self._sim_dt
         if self.trace is not None:
             self.trace.append((self.sim_time_s, self.camera_xyz, self.tcp_xyz))
+        if self.on_step is not None:
+            self.on_step()
 
     def _contacts(self) -> ContactReading:
         return self._monitor.read(self._env.scene.px.get_contacts(), self._sim_dt)

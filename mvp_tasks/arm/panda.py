@@ -156,6 +156,8 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
         self.reseed(seed)
         #: Set to a list to record (sim_time_s, camera_xyz, tcp_xyz) after every physics step.
         self.trace: list | None = None
+        #: Set to a function of no arguments to call after every physics step (``experiment.grasp_trials``).
+        self.on_step = None
         #: The timed joint paths of the last ``execute_grasp``, by phase ("pregrasp", "descent", ...).
         self.timed_paths: dict[str, TimedPath] = {}
         self._env = None
@@ -298,6 +300,28 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
         """The fingertip centre (TCP) in the world, metres."""
         self._bind()
         return np.asarray(self._tcp_link.entity_pose.p, dtype=np.float64)
+
+    @property
+    def tcp_pose(self) -> np.ndarray:
+        """The TCP's (4, 4) pose in the world: its z axis the approach, its y axis the finger axis."""
+        self._bind()
+        return np.asarray(self._tcp_link.entity_pose.to_transformation_matrix(), dtype=np.float64)
+
+    @property
+    def finger_entity_names(self) -> tuple[str, str]:
+        """The simulator's entity names of the left and the right finger (to read their contacts)."""
+        self._bind()
+        return self._finger_links[0].entity.name, self._finger_links[1].entity.name
+
+    def sync_to_state(self) -> None:
+        """Command the joints where they are: after the simulator's state was set from outside
+        (``env.set_state_dict``), the arm's commanded joints and fingers follow the measured ones."""
+        self._bind()
+        q = self._qpos()
+        self._q_cmd = q[:N_ARM].copy()
+        self._finger_cmd = float(q[N_ARM])
+        self._speeds = np.zeros(len(q))
+        self._hold()
 
     @property
     def opening_m(self) -> float:

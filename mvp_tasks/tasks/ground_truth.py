@@ -105,6 +105,12 @@ class SceneGroundTruth:
         or None where the floor (or nothing in the bin) is."""
         return self.objects_under(np.asarray(xy, dtype=np.float64).reshape(1, 2))[0]
 
+    def surface_heights(self, xy: np.ndarray) -> np.ndarray:
+        """(K,) the pile's true top surface over points ``xy`` (K, 2): the highest object there, or
+        the floor (0)."""
+        top, _ = surface_owner(self._current()["solids"], np.asarray(xy, dtype=np.float64).reshape(-1, 2))
+        return np.maximum(top, 0.0)
+
     def objects_under(self, xy: np.ndarray) -> list[int | None]:
         """:meth:`object_under` at each of the points ``xy`` (K, 2)."""
         state = self._current()

@@ -12,7 +12,7 @@ TOOLS = sorted(p.stem for p in (REPO / "conf" / "tools").glob("*.yaml"))
 
 
 def test_every_tool_script_has_its_config():
-    scripts = {"average_checkpoints", "bench", "eval_ggcnn", "make_grasp_dataset", "prepare_objects",
+    scripts = {"average_checkpoints", "bench", "eval_ggcnn", "grasp_trials", "make_grasp_dataset", "prepare_objects",
                "report", "sensor_figure", "stress"}
     assert set(TOOLS) == scripts
     for name in TOOLS:
