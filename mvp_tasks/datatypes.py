@@ -220,7 +220,7 @@ class ExecutionRule:
 
     grasp_depth_m: float = 0.01
     min_grip_depth_m: float = 0.015
-    width_margin_m: float = 0.0
+    width_margin_m: float = 0.01
     max_opening_m: float = 0.08
     min_tcp_height_m: float = 0.012
     fixture_clearance_m: float = 0.005

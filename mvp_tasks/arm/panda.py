@@ -99,7 +99,7 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
     def __init__(self, env=None, speed_mps: float = 0.1, control_period_s: float = 0.1,
                  z_max_m: float = 0.5, z_min_m: float = 0.2, start_xy_m: tuple[float, float] = (0.0, 0.0),
                  start_jitter_m: float = 0.05, start_jitter: str = "normal", workspace_half_xy_m: float = 0.15,
-                 pregrasp_height_m: float = 0.05, grasp_width_margin_m: float = 0.0,
+                 pregrasp_height_m: float = 0.05, grasp_width_margin_m: float = 0.01,
                  max_opening_m: float = PANDA_MAX_OPENING_M, min_tcp_height_m: float = 0.012,
                  lift_height_m: float = 0.25, release_height_m: float = 0.15, velocity_scale: float = 0.5,
                  acceleration_scale: float = 0.5,

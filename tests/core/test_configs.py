@@ -101,7 +101,8 @@ def test_experiment_defaults_follow_the_authors_code_and_bad_values_are_named():
 
     cfg = _compose()
     assert (cfg.experiment.grasp_depth_m, cfg.experiment.min_quality, cfg.experiment.align_wrist) == (0.01, 0.0, True)
-    assert (cfg.arm.grasp_width_margin_m, cfg.arm.start_jitter) == (0.0, "normal")
+    assert cfg.arm.start_jitter == "normal"
+    assert cfg.arm.grasp_width_margin_m == 0.01  # a departure: the authors open to the width (README)
     assert (cfg.map.edge_cells, cfg.map.failure_sigma_m, cfg.map.failure_decay, cfg.map.failure_gain) == (1, 0.0075, 0.5, 0.5)
     assert cfg.experiment.min_grip_depth_m == 0.015  # the fingertips, ~1 cm below the TCP: a 0.5 cm raise at most
     with pytest.raises(ValueError, match=r"experiment.min_grip_depth_m must be a number in \[0, 0.1\] m, got 0.2"):
