@@ -24,6 +24,7 @@ def grasp_trials(cfg) -> int:
 
     from mvp_tasks.experiment.app import ConfigError, build
     from mvp_tasks.experiment.grasp_trials import run_trials, summarize_trials
+    from mvp_tasks.experiment.results import write_json_atomic
 
     piles = check_int("piles", cfg.piles, 1)
     start = check_int("pile_start", cfg.pile_start, 0)
@@ -51,7 +52,7 @@ def grasp_trials(cfg) -> int:
     finally:
         world.env.close()
     summary = summarize_trials(records)
-    (out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
+    write_json_atomic(out / "summary.json", summary)
     print(json.dumps(summary, indent=1))
     return 0
 

@@ -13,7 +13,6 @@ resumes. ``summarize_trials`` counts the outcomes, and of the grasps that fail, 
 
 from __future__ import annotations
 
-import json
 from collections import Counter
 from pathlib import Path
 
@@ -21,6 +20,8 @@ import numpy as np
 
 from mvp_tasks.datatypes import Grasp, HeightField
 from mvp_tasks.experiment.grip_trace import GripTrace, grip_summary
+from mvp_tasks.experiment.results import ResultsFile
+from mvp_tasks.fates import object_kind
 
 TRIALS_FILE = "trials.jsonl"
 
@@ -50,12 +51,6 @@ def true_surface(world, sample_m: float = 0.001) -> HeightField:
     return world.arm.height_field(heights, spec)
 
 
-def kind_of(name: str) -> str:
-    """An object's kind from its name (``obj03_adversarial_ring_008`` -> ``ring``)."""
-    parts = name.split("_")
-    return "_".join(parts[2:-1]) if len(parts) > 3 else name
-
-
 def run_trial(world, settings, truth, index: int, state: dict, surface: HeightField, start_height_m: float
               ) -> dict:
     """Put the pile back to ``state``, execute ground-truth grasp ``index`` of ``truth``; its record."""
@@ -79,7 +74,7 @@ def run_trial(world, settings, truth, index: int, state: dict, surface: HeightFi
     at_close = arrays["obj"][min(closed, len(arrays["obj"]) - 1), :3, 3] if len(arrays["obj"]) else before
     name = env.object_name(obj)
     return {
-        "object": name, "kind": kind_of(name), "material": env.object_models[obj].material,
+        "object": name, "kind": object_kind(name), "material": env.object_models[obj].material,
         "mass_kg": round(float(env.objects[obj]._bodies[0].mass), 4), "object_xyz": np.round(before, 5).tolist(),
         "grasp": {"surface_xyz": np.round(surface_point, 4).tolist(), "angle_rad": round(grasp.angle_rad, 4),
                   "width_m": round(grasp.width_m, 4), "fingertip_z_m": round(float(truth.fingertip_z_m[index]), 4)},
@@ -97,13 +92,9 @@ def run_trial(world, settings, truth, index: int, state: dict, surface: HeightFi
 def run_trials(world, settings, piles, per_object: int, seed: int, start_height_m: float, out: Path,
                progress=None) -> list[dict]:
     """Every trial of ``piles`` into ``out/trials.jsonl`` (resuming what is there); all records."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    path = out / TRIALS_FILE
-    records = [json.loads(line) for line in path.read_text().splitlines() if line.strip()] if path.exists() else []
-    done = {(r["pile"], r["trial"]) for r in records}
     env = world.env.unwrapped
-    with path.open("a") as sink:
+    with ResultsFile(Path(out) / TRIALS_FILE) as sink:
+        done = {(r["pile"], r["trial"]) for r in sink.records}
         for pile in piles:
             pile_seed = settings.pile_seed(pile)
             world.env.reset(seed=pile_seed)
@@ -118,12 +109,10 @@ def run_trials(world, settings, piles, per_object: int, seed: int, start_height_
                     continue
                 record = {"pile": int(pile), "pile_seed": int(pile_seed), "trial": k,
                           **run_trial(world, settings, truth, int(index), state, surface, start_height_m)}
-                sink.write(json.dumps(record) + "\n")
-                sink.flush()
-                records.append(record)
+                sink.append(record)
                 if progress is not None:
                     progress(record)
-    return records
+        return sink.records
 
 
 def summarize_trials(records: list[dict]) -> dict:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mvp_tasks.experiment.grasp_trials import draw_trial_grasps, kind_of, summarize_trials
+from mvp_tasks.experiment.grasp_trials import draw_trial_grasps, summarize_trials
 from mvp_tasks.experiment.grip_trace import (
     grip_summary,
     lost_step,
@@ -84,11 +84,6 @@ def test_draw_trial_grasps_takes_up_to_n_per_object_without_repeats():
     assert len(set(picks.tolist())) == len(picks)
     again = draw_trial_grasps(objects, 2, np.random.default_rng(0))
     assert picks.tolist() == again.tolist()
-
-
-def test_kind_of_reads_the_objects_name():
-    assert kind_of("obj03_adversarial_holed_block_012") == "holed_block"
-    assert kind_of("obj10_household_mug_026") == "mug"
 
 
 def test_summarize_trials_counts_outcomes_and_losses():
