@@ -320,7 +320,6 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
         q = self._qpos()
         self._q_cmd = q[:N_ARM].copy()
         self._finger_cmd = float(q[N_ARM])
-        self._speeds = np.zeros(len(q))
         self._hold()
 
     @property
