@@ -5,9 +5,9 @@ Execution without perception (``mvp_tasks.experiment.grasp_trials``): for each p
 ``per_object`` of every object's ground-truth grasps, the pile put back as it settled before
 each. ``app`` takes overrides of the experiment's config as for ``scripts/run.py`` (the world,
 the arm, ``experiment.grasp_depth_m`` ...); with ``default_labels`` the ground truth keeps the
-default arm's and experiment's rule, so that runs with different ``app`` execute the same grasps. Writes ``trials.jsonl`` (a line per trial, as it
-happens; a run into the same ``out`` resumes) and ``summary.json`` into ``out``, and prints the
-summary.
+default arm's and experiment's rule, so that runs with different ``app`` execute the same
+grasps. Writes ``trials.jsonl`` (a line per trial, as it happens; a run into the same ``out``
+resumes) and ``summary.json`` into ``out``, and prints the summary.
 """
 
 from __future__ import annotations

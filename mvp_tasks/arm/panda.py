@@ -86,9 +86,9 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
     surface by the fingers only (``surface_parts="fingers"``: the palm pushes aside the objects
     it meets, and stops on contact) or by the whole hand (``"hand"``), which may press
     ``surface_give_m`` into that surface (objects yield to the hand; walls and floor do not);
-    ``approach_speed_mps``: the
-    TCP's top speed on the way from the last view to the pre-grasp (the paper's end-effector speed,
-    so that every controller approaches as it reaches; None: the joint limits alone);
+    ``approach_speed_mps``: the TCP's top speed on the way from the last view to the pre-grasp
+    (the paper's end-effector speed, so that every controller approaches as it reaches; None: the
+    joint limits alone);
     ``squeeze_m``: when closing, the fingers' drive target goes this far past closed (below the
     joint's lower limit, 0), so that each finger keeps pressing on what it holds with the drive's
     stiffness (1000 N/m) times half the object's width plus ``squeeze_m``;
@@ -106,8 +106,8 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
                  gripper_speed_mps: float = 0.1, collision_force_n: float = 50.0,
                  contact_stop_force_n: float = 20.0, settle_timeout_s: float = 1.0,
                  avoid_walls: bool = True, wall_clearance_m: float = 0.005, surface_parts: str = "hand",
-                 surface_give_m: float = 0.0, approach_speed_mps: float | None = 0.1, squeeze_m: float = 0.01, push_speed_mps: float = 0.05,
-                 push_press_m: float = 0.005, seed: int = 0):
+                 surface_give_m: float = 0.0, approach_speed_mps: float | None = 0.1, squeeze_m: float = 0.01,
+                 push_speed_mps: float = 0.05, push_press_m: float = 0.005, seed: int = 0):
         positive = dict(speed_mps=speed_mps, control_period_s=control_period_s, z_max_m=z_max_m,
                         z_min_m=z_min_m, pregrasp_height_m=pregrasp_height_m,
                         min_tcp_height_m=min_tcp_height_m, lift_height_m=lift_height_m,

@@ -71,8 +71,10 @@ class GripTrace:
         self.contacts.append(row)
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """The trace as arrays: ``t_s`` and ``phase`` (N,), ``tcp`` and ``obj`` (N, 4, 4), ``contacts`` (N, 2, 4)."""
-        return {"t_s": np.asarray(self.t_s), "phase": np.asarray(self.phase, dtype=str), "tcp": np.asarray(self.tcp).reshape(-1, 4, 4),
+        """The trace as arrays: ``t_s`` and ``phase`` (N,), ``tcp`` and ``obj`` (N, 4, 4),
+        ``contacts`` (N, 2, 4)."""
+        return {"t_s": np.asarray(self.t_s), "phase": np.asarray(self.phase, dtype=str),
+                "tcp": np.asarray(self.tcp).reshape(-1, 4, 4),
                 "obj": np.asarray(self.obj).reshape(-1, 4, 4), "contacts": np.asarray(self.contacts).reshape(-1, 2, 4)}
 
 

@@ -18,7 +18,8 @@ casts and height maps through the parts' half-space form ``n . p <= d``. The alg
    as the grid map holds it (the top surface, a 1 mm height map of all geometry, walls included,
    averaged over each ``clearance_cell_m`` cell) and must still reach ``min_grip_depth_m`` below
    that top (or the floor); the hand may press ``surface_give_m`` into the surface, or as far as
-   the rule lets it if that is further (objects yield to it, walls and floor do not); nothing else may lie over the grasp centre;
+   the rule lets it if that is further (objects yield to it, walls and floor do not); nothing
+   else may lie over the grasp centre;
 4. near-duplicates (same object, same ``dedup_cell_m`` cell, same ``dedup_angle_deg`` bin)
    keep the most antipodal pair.
 
