@@ -33,10 +33,11 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from mvp_tasks.cli import run_tool
+from mvp_tasks.datatypes import ExecutionRule
 from mvp_tasks.perception.preprocessing import centre_crop
 from mvp_tasks.perception.train.dataset import SHARD_FORMAT, GraspShard
 from mvp_tasks.perception.train.labels import LabelConfig
-from mvp_tasks.perception.train.rendering import ViewSampling, render_pile
+from mvp_tasks.perception.train.rendering import HEIGHT_DENSITIES, ViewSampling, render_pile
 from mvp_tasks.perception.train.solids import BinSpec
 from mvp_tasks.validation import (
     check_bool,
@@ -62,6 +63,7 @@ def parse_args(cfg) -> SimpleNamespace:
     check_choice("sensor", args.sensor, ("d435", "ideal"))
     check_in_range("max_height_m", args.max_height_m, 0.1, 0.8, "m")
     check_in_range("min_height_m", args.min_height_m, 0.1, args.max_height_m, "m")
+    check_choice("height_density", args.height_density, HEIGHT_DENSITIES)
     check_nonnegative("xy_margin_m", args.xy_margin_m)
     check_in_range("max_yaw_deg", args.max_yaw_deg, 0.0, 180.0, "deg")
     check_nonnegative("occlusion_tolerance_m", args.occlusion_tolerance_m)
@@ -89,9 +91,10 @@ def recipe(args: SimpleNamespace, config: LabelConfig, bin_spec: BinSpec) -> dic
     return {"generator": "scripts/make_grasp_dataset.py", "task": "ClutterBin-v1", "sensor": args.sensor,
             "num_objects": args.num_objects, "piles": args.piles, "views_per_pile": args.views_per_pile,
             "first_pile_seed": args.first_pile_seed, "camera_height_m": [args.min_height_m, args.max_height_m],
+            "height_density": args.height_density,
             "xy_margin_m": args.xy_margin_m, "max_yaw_deg": args.max_yaw_deg,
             "occlusion_tolerance_m": args.occlusion_tolerance_m, "crop_size_px": CROP_SIZE,
-            "labels": asdict(config), "bin": asdict(bin_spec)}
+            "labels": asdict(config), "execution_rule": asdict(ExecutionRule()), "bin": asdict(bin_spec)}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -128,7 +131,7 @@ def make_dataset(cfg) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     the_recipe = recipe(args, config, bin_spec)
     views = ViewSampling(args.views_per_pile, args.seed, args.min_height_m, args.max_height_m, args.xy_margin_m,
-                         args.max_yaw_deg, args.occlusion_tolerance_m, CROP_SIZE)
+                         args.max_yaw_deg, args.occlusion_tolerance_m, CROP_SIZE, args.height_density)
     crop = centre_crop((sensor.height, sensor.width), CROP_SIZE, CROP_SIZE)
     timing = {"reset_s": 0.0, "labels_s": 0.0, "render_s": 0.0, "write_s": 0.0}
     shards, skipped = [], []

@@ -10,6 +10,7 @@ sensor: d435                 # depth sensor model: d435 | ideal
 num_objects: 20              # objects per pile, 1-60
 min_height_m: 0.2            # lowest camera height (z_min), >= 0.1
 max_height_m: 0.5            # highest camera height (z_max), <= 0.8
+height_density: uniform      # uniform | inverse_square: density ~ 1/h^2, the pixels a view puts in a map cell
 xy_margin_m: 0.02            # the camera's xy ranges over the bin's inner square grown by this
 max_yaw_deg: 60.0            # camera yaw about world z, +-, 0-180
 occlusion_tolerance_m: 0.01  # a grasp centre is visible when the depth there is within this of the object's top

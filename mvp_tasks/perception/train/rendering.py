@@ -27,11 +27,12 @@ PARKED_X_M = 2.5
 
 @dataclass(frozen=True)
 class ViewSampling:
-    """How a pile's views are drawn: ``views_per_pile`` camera positions, height uniform in
-    [``min_height_m``, ``max_height_m``], optical centre over the bin's inner square grown by
-    ``xy_margin_m``, yaw uniform in +-``max_yaw_deg``, looking straight down; ``seed`` seeds the
-    viewpoints and the label sampling; a grasp is kept when the depth at its centre is within
-    ``occlusion_tolerance_m`` of the object's top; ``crop_size``: the centre crop kept."""
+    """How a pile's views are drawn: ``views_per_pile`` camera positions, height in
+    [``min_height_m``, ``max_height_m``] by ``height_density`` (:data:`HEIGHT_DENSITIES`), optical
+    centre over the bin's inner square grown by ``xy_margin_m``, yaw uniform in +-``max_yaw_deg``,
+    looking straight down; ``seed`` seeds the viewpoints and the label sampling; a grasp is kept
+    when the depth at its centre is within ``occlusion_tolerance_m`` of the object's top;
+    ``crop_size``: the centre crop kept."""
 
     views_per_pile: int
     seed: int
@@ -41,6 +42,24 @@ class ViewSampling:
     max_yaw_deg: float
     occlusion_tolerance_m: float
     crop_size: int
+    height_density: str = "uniform"
+
+
+#: How a view's height is drawn. ``uniform``: uniform in height. ``inverse_square``: density
+#: proportional to 1 / h^2, the pixels a view from height h puts into one cell of the grid map
+#: (about 117 of a 5 mm cell at 0.2 m, 19 at 0.5 m): the heights the map's observations come
+#: from when the views themselves are spread evenly in height, as the controllers' are.
+HEIGHT_DENSITIES = ("uniform", "inverse_square")
+
+
+def sample_height(rng: np.random.Generator, views: ViewSampling) -> float:
+    """A camera height by ``views.height_density``; one draw from ``rng`` either way."""
+    low, high = views.min_height_m, views.max_height_m
+    if views.height_density == "uniform":
+        return float(rng.uniform(low, high))
+    if views.height_density == "inverse_square":  # inverse CDF: 1 / h is uniform
+        return float(1.0 / (1.0 / low - rng.uniform() * (1.0 / low - 1.0 / high)))
+    raise ValueError(f"height_density={views.height_density!r}: expected one of {HEIGHT_DENSITIES}")
 
 
 class CameraMover:
@@ -85,7 +104,7 @@ def sample_viewpoint(rng: np.random.Generator, views: ViewSampling, bin_inner_m:
     """A camera position over the bin and a yaw, as :class:`ViewSampling` draws them."""
     half = bin_inner_m / 2 + views.xy_margin_m
     xy = rng.uniform(-half, half, size=2)
-    z = rng.uniform(views.min_height_m, views.max_height_m)
+    z = sample_height(rng, views)
     yaw = np.deg2rad(rng.uniform(-views.max_yaw_deg, views.max_yaw_deg))
     return np.array([xy[0], xy[1], z]), float(yaw)
 
