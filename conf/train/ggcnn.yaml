@@ -22,6 +22,7 @@ time_limit_min: null          # stop after the first epoch ending past this (min
 quality_activation: none      # none: GG-CNN's linear quality head (MSE) | sigmoid: a probability (log-loss)
 precision: fp32               # fp32 | bf16: bfloat16 autocast forward (about 2x faster on CPUs with AMX; validation stays fp32)
 init_from: null               # a .pt checkpoint of the same network to go on training from (same data_dir, seed, val_fraction)
+select_by: iou_accuracy       # the epoch kept: iou_accuracy (validation hits, ties by loss) | loss (validation loss)
 
 hydra:
   run:

@@ -59,6 +59,8 @@ def test_train_config_validates_fields(tmp_path):
         TrainConfig(data_dir="d", output="o.pt", run_dir="r", lr_schedule="step")
     with pytest.raises(ValueError, match="time_limit_min must be None or > 0, got 0"):
         TrainConfig(data_dir="d", output="o.pt", run_dir="r", time_limit_min=0)
+    with pytest.raises(ValueError, match=r"select_by must be one of \['iou_accuracy', 'loss'\], got 'hits'"):
+        TrainConfig(data_dir="d", output="o.pt", run_dir="r", select_by="hits")
 
 
 @pytest.mark.parametrize("name", ["ggcnn", "ggcnn2"])
@@ -230,6 +232,31 @@ def test_training_is_reproducible_from_its_seed(tmp_path):
         outputs.append(torch.load(tmp_path / run / "checkpoints" / "epoch_002.pt", weights_only=True))
     a, b = outputs
     assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
+
+
+def test_selection_ranks_epochs_by_hits_or_by_loss():
+    from mvp_tasks.perception.train.training import selection_score
+
+    more_hits, lower_loss = (0.8, 0.20), (0.7, 0.10)
+    assert selection_score("iou_accuracy", *more_hits) > selection_score("iou_accuracy", *lower_loss)
+    assert selection_score("loss", *lower_loss) > selection_score("loss", *more_hits)
+    assert selection_score("iou_accuracy", 0.7, 0.1) > selection_score("iou_accuracy", 0.7, 0.2)
+    assert selection_score("iou_accuracy", float("nan"), 0.0) < selection_score("iou_accuracy", 0.0, 9.0)
+
+
+def test_select_by_loss_keeps_the_epoch_of_the_lowest_validation_loss(tmp_path):
+    pytest.importorskip("torch")
+    data = tmp_path / "shards"
+    _write_shards(data)
+    cmd = [sys.executable, str(REPO / "scripts" / "train_ggcnn.py"), f"data_dir={data}",
+           f"output={tmp_path / 'best.pt'}", f"hydra.run.dir={tmp_path}", "epochs=4", "batch_size=2",
+           "batches_per_epoch=2", "val_fraction=0.34", "num_threads=1", "lr=0.01", "select_by=loss"]
+    done = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    epochs = [json.loads(line) for line in (tmp_path / "metrics.jsonl").read_text().splitlines()]
+    card = json.loads((tmp_path / "best.json").read_text())
+    assert card["training"]["select_by"] == "loss"
+    assert card["metrics"]["epoch"] == min(epochs, key=lambda e: e["val_loss"])["epoch"]
 
 
 def test_init_from_goes_on_from_the_checkpoint_and_keeps_held_out_shards_held_out(tmp_path):

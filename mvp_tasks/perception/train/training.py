@@ -40,6 +40,19 @@ log = logging.getLogger(__name__)
 #: from ``lr`` to 1 % of it over all ``epochs`` (Loshchilov and Hutter, SGDR, ICLR 2017).
 LR_SCHEDULES = ("constant", "cosine")
 
+#: What picks the checkpoint that ships: the validation images' IoU-accuracy (ties broken by the
+#: loss), or their loss alone (a few hundred images' hits vary by several points between epochs
+#: that the loss tells apart).
+SELECTION_CRITERIA = ("iou_accuracy", "loss")
+
+
+def selection_score(select_by: str, val_acc: float, val_loss: float) -> tuple[float, ...]:
+    """An epoch's rank under :data:`SELECTION_CRITERIA` ``select_by``: higher is better (an
+    accuracy of NaN, no labelled validation image, ranks lowest)."""
+    if select_by == "loss":
+        return (-val_loss,)
+    return (-np.inf if np.isnan(val_acc) else val_acc, -val_loss)
+
 
 def learning_rate(config: TrainConfig, step: int, total_steps: int) -> float:
     """The learning rate of optimiser step ``step`` (0-based) of ``total_steps``."""
@@ -100,6 +113,7 @@ class TrainConfig:
     ``batches_per_epoch``: None for one pass over the training images per epoch.
     ``max_val_images``: cap on validation images per epoch (a seeded subset), None for all.
     ``lr_schedule``: see :data:`LR_SCHEDULES` (a time limit cuts a cosine schedule short).
+    ``select_by``: which epoch is kept as the best, :data:`SELECTION_CRITERIA`.
     ``time_limit_min``: stop after the first epoch that ends past this many minutes.
     ``output``: where the best checkpoint (.pt, with its .json card) goes; per-epoch
     checkpoints and ``metrics.jsonl`` go to ``run_dir``. ``init_from``: a checkpoint (.pt
@@ -132,6 +146,7 @@ class TrainConfig:
     init_from: str | None = None
     quality_activation: str = "none"
     precision: str = "fp32"
+    select_by: str = "iou_accuracy"
 
     def __post_init__(self) -> None:
         if self.network not in NETWORKS:
@@ -151,6 +166,8 @@ class TrainConfig:
         check_precision(self.precision)
         if self.lr_schedule not in LR_SCHEDULES:
             raise ValueError(f"lr_schedule must be one of {list(LR_SCHEDULES)}, got {self.lr_schedule!r}")
+        if self.select_by not in SELECTION_CRITERIA:
+            raise ValueError(f"select_by must be one of {list(SELECTION_CRITERIA)}, got {self.select_by!r}")
         if not self.lr > 0:
             raise ValueError(f"lr must be > 0, got {self.lr!r}")
         if self.init_from is not None and Path(self.init_from).suffix != ".pt":
@@ -198,7 +215,7 @@ def _card(config: TrainConfig, train: GraspShardDataset, val: GraspShardDataset,
 
 
 def train(config: TrainConfig) -> dict:
-    """Train, checkpoint every epoch, keep the best by validation IoU-accuracy; a summary.
+    """Train, checkpoint every epoch, keep the best by ``config.select_by``; a summary.
 
     Sets process-wide CPU state: torch's thread count and glibc's malloc retention
     (:func:`~mvp_tasks.perception.runtime.retain_freed_memory`), so run it in its own process.
@@ -280,7 +297,7 @@ def train(config: TrainConfig) -> dict:
                    "train_loss": entry.train_loss, "val_images_scored": scored}
         card = _card(config, train_data, val_data, train_paths, val_paths, metrics)
         save_weights(net, run_dir / "checkpoints" / f"epoch_{epoch:03d}.pt", card)
-        score = (-np.inf if np.isnan(val_acc) else val_acc, -val_loss)
+        score = selection_score(config.select_by, val_acc, val_loss)
         if best is None or score > best["score"]:
             best = {"score": score, "metrics": metrics, "card": card,
                     "state": {k: v.detach().clone() for k, v in net.state_dict().items()}}
