@@ -24,7 +24,7 @@ class GraspReason(StrEnum):
     UNREACHABLE = "unreachable"
     TIMEOUT = "timeout"
     #: the object stayed on the fingers after they opened over the drop bin: not delivered, though
-    #: the drop bin counts it while the hand holds it there
+    #: it may hang inside the drop bin while the hand holds it there
     STUCK = "stuck"
 
 

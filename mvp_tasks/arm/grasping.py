@@ -121,7 +121,6 @@ class Grasping:
         env = self._env
         self._peak_fixture_force_n, self._collided, self._raised_m = 0.0, ("", ""), 0.0
         self.timed_paths = {}
-        in_drop_bin = env.count_objects_in_drop_bin()
         plan = self._plan(choice)
         if plan is None:
             return self._outcome("unreachable", detail="no IK path to the pre-grasp or the grasp", phase="plan")
@@ -166,16 +165,16 @@ class Grasping:
         still_held = held in self._contacts().pinched_objects
         self._move_fingers(self._finger_limits[0, 1])
         for _ in range(int(round(self.settle_timeout_s / self._sim_dt)) // 5):
-            if env.count_objects_in_drop_bin() > in_drop_bin and self._object_resting(held):
+            if env.is_in_drop_bin(held) and self._object_resting(held):
                 break
             self._hold(5)
         on_fingers = self._contacts()
         if held in on_fingers.left_objects | on_fingers.right_objects:  # a ring round a finger, say
             return self._outcome("stuck", closed_s, "it stayed on the fingers after they opened", phase="release",
                                  object_index=held, **closed)
-        reason = "success" if env.count_objects_in_drop_bin() > in_drop_bin else "dropped"
+        reason = "success" if env.is_in_drop_bin(held) else "dropped"
         detail = "" if reason == "success" else (
-            "the drop bin did not gain it: " + ("it left the drop bin after the release" if still_held
+            "it is not in the drop bin: " + ("it left the drop bin after the release" if still_held
                                                 else "it slipped out before the release"))
         return self._outcome(reason, closed_s, detail, phase="release" if still_held else "transport",
                              object_index=held, **closed)

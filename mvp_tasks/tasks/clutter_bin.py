@@ -40,8 +40,9 @@ class ClutterBinEnv(PileSettling, BaseEnv):
     dropped again over the emptiest part of the pile up to ``max_respawns`` times, then removed
     (parked off-stage) and listed in ``pile_report``.
 
-    **Success (per pick):** the drop bin holds one more object, the simulation's analogue of
-    the paper's scales: ``count_objects_in_drop_bin()``.
+    **Success (per pick):** the object the hand held lies in the drop bin after the release
+    (``is_in_drop_bin``): the paper's "transported to the second bin", which its scales weighed;
+    by the object, so an object the release knocks out of the drop bin does not cancel it.
 
     **Observations:** none are rendered by ``step``; ``read_wrist_frame(env)`` renders depth
     only when it is asked for.
@@ -232,8 +233,12 @@ class ClutterBinEnv(PileSettling, BaseEnv):
         return int(self._in_bin_mask().sum())
 
     def count_objects_in_drop_bin(self) -> int:
-        """Objects inside the drop bin: the simulation's scales."""
+        """Objects inside the drop bin."""
         return int(self.drop_bin.holds(self._positions()).sum())
+
+    def is_in_drop_bin(self, index: int) -> bool:
+        """Whether object ``index`` lies inside the drop bin."""
+        return bool(self.drop_bin.holds(self._positions()[index])[0])
 
     @property
     def object_count(self) -> int:
