@@ -116,6 +116,13 @@ def fate_changes(before: dict[str, str], after: dict[str, str]) -> tuple[list[st
     return delivered, escaped
 
 
+def fate_moves(before: dict[str, str], after: dict[str, str]) -> dict[str, tuple[str, str]]:
+    """Every object whose fate one attempt changed: name -> (fate before, fate after). Unlike
+    ``fate_changes`` it holds the moves between two places out of the bins too (an object that
+    hung on the robot falling to the floor), so a pile's records trace every object to its end."""
+    return {n: (str(before[n]), str(f)) for n, f in after.items() if n in before and before[n] != f}
+
+
 class Lie(StrEnum):
     """How an object left in the pick bin lies, the first that applies in this order."""
 

@@ -51,7 +51,7 @@ from mvp_tasks.experiment.records import (
 )
 from mvp_tasks.experiment.results import ResumableRun
 from mvp_tasks.experiment.settings import ExperimentSettings
-from mvp_tasks.fates import fate_changes, fate_counts
+from mvp_tasks.fates import fate_changes, fate_counts, fate_moves
 from mvp_tasks.interfaces import (
     GraspMap,
     GraspPredictor,
@@ -200,7 +200,7 @@ def run_attempt(world: PickWorld, settings: ExperimentSettings, key: AttemptKey,
     """One attempt: reach, choose, execute (or push); its record. ``history``: the pile's records so
     far, for the push (``wants_push``) and the time a push before it adds."""
     history = history or []
-    wall_start = time.perf_counter()
+    wall_start, cpu_start = time.perf_counter(), time.process_time()
     fates_before = world.bins.object_fates()
     path = reach(world, settings, video)
     choice, not_executed = choose(world, settings)
@@ -229,8 +229,10 @@ def run_attempt(world: PickWorld, settings: ExperimentSettings, key: AttemptKey,
                                judgement, execution, push_time_s=pushed_before)
     if video is not None:
         video.add(world.env, None)
-    delivered, escaped = fate_changes(fates_before, world.bins.object_fates())
-    return replace(record, delivered=tuple(delivered), escaped=escaped, wall_time_s=time.perf_counter() - wall_start)
+    fates_after = world.bins.object_fates()
+    delivered, escaped = fate_changes(fates_before, fates_after)
+    return replace(record, delivered=tuple(delivered), escaped=escaped, moved=fate_moves(fates_before, fates_after),
+                   wall_time_s=time.perf_counter() - wall_start, cpu_time_s=time.process_time() - cpu_start)
 
 
 def _object_name(world: PickWorld, index: int | None) -> str | None:

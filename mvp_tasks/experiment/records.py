@@ -122,9 +122,12 @@ class AttemptRecord:
     angle and width (None when nothing was executed); ``judgement`` and ``execution``: None where
     they do not apply (no ground truth; nothing executed); ``delivered``: the objects the drop bin
     gained during the attempt, and ``escaped``: those that were in a bin before it and are out of
-    both after it, with where they are (``fates.Fate``); ``push``: what a ``PUSHED`` record's
+    both after it, with where they are (``fates.Fate``); ``moved``: every object whose fate the
+    attempt changed, with its fates before and after (``fates.fate_moves``); ``push``: what a ``PUSHED`` record's
     push did (``arm.push_planning.PushChoice.to_json`` and how it ended), and ``push_time_s``: the
-    push (reach, drag and retreat) before this attempt, included in ``sim_time_s``."""
+    push (reach, drag and retreat) before this attempt, included in ``sim_time_s``;
+    ``wall_time_s`` / ``cpu_time_s``: what the attempt cost this machine, the wall clock and the
+    process's CPU time (every thread), outside the records' equality."""
 
     key: AttemptKey
     reach: Reach
@@ -140,9 +143,11 @@ class AttemptRecord:
     execution: Execution | None = None
     delivered: tuple[str, ...] = ()
     escaped: dict[str, str] = field(default_factory=dict)
+    moved: dict[str, tuple[str, str]] = field(default_factory=dict)
     push: dict | None = None
     push_time_s: float = 0.0
     wall_time_s: float = field(default=0.0, compare=False)
+    cpu_time_s: float = field(default=0.0, compare=False)
 
     def __post_init__(self) -> None:
         if self.reason not in ATTEMPT_REASONS:
@@ -168,7 +173,9 @@ class AttemptRecord:
             out["push"] = self.push
         if self.push_time_s:
             out["push_time_s"] = self.push_time_s
-        out.update(delivered=list(self.delivered), escaped=dict(self.escaped), wall_time_s=self.wall_time_s)
+        out.update(delivered=list(self.delivered), escaped=dict(self.escaped),
+                   moved={name: list(fates) for name, fates in self.moved.items()},
+                   wall_time_s=self.wall_time_s, cpu_time_s=self.cpu_time_s)
         return out
 
 

@@ -14,6 +14,7 @@ from mvp_tasks.fates import (
     classify_lie,
     fate_changes,
     fate_counts,
+    fate_moves,
     object_kind,
 )
 
@@ -56,6 +57,14 @@ def test_changes_name_new_deliveries_and_objects_that_left_both_bins():
     before = {"a": "in_bin", "b": "in_bin", "c": "delivered", "d": "floor", "e": "on_robot"}
     after = {"a": "delivered", "b": "on_robot", "c": "drop_bin_wall", "d": "floor", "e": "delivered"}
     assert fate_changes(before, after) == (["a", "e"], {"b": "on_robot", "c": "drop_bin_wall"})
+
+
+def test_moves_hold_every_change_those_between_places_out_of_the_bins_too():
+    before = {"a": "in_bin", "b": "on_robot", "c": "delivered", "d": "floor", "e": "in_bin"}
+    after = {"a": "delivered", "b": "floor", "c": "floor", "d": "floor", "e": "in_bin"}
+    assert fate_moves(before, after) == {"a": ("in_bin", "delivered"), "b": ("on_robot", "floor"),
+                                         "c": ("delivered", "floor")}
+    assert fate_moves(after, after) == {}
 
 
 @pytest.mark.parametrize(("lo", "hi", "beneath", "lie"), [

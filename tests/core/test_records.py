@@ -37,7 +37,7 @@ def test_a_no_grasp_record_has_no_execution_fields(tmp_path):
     line = _line(record, tmp_path)
     assert list(line) == ["pile", "pile_seed", "attempt", "objects_in_bin", "viewpoints", "trajectory", "reach",
                           "success", "reason", "sim_time_s", "transport_time_s", "quality", "entropy", "grasp",
-                          "detail", "delivered", "escaped", "wall_time_s"]
+                          "detail", "delivered", "escaped", "moved", "wall_time_s", "cpu_time_s"]
     assert line["reason"] == "no_grasp" and line["detail"] == "no grasp the hand can execute"
     assert line["reach"] == "complete" and line["trajectory"] == [[0.0, 0.0, 0.5]]
 
@@ -51,7 +51,8 @@ def test_an_executed_record_lists_the_judgement_then_the_outcome_then_the_execut
                            Judgement("mug_3", True, 120, 9), execution, wall_time_s=3.0)
     line = _line(record, tmp_path)
     assert list(line)[7:11] == ["target_object", "grasp_valid", "ground_truth_grasps", "ground_truth_objects"]
-    assert list(line)[-6:] == ["peak_fixture_force_n", "detail", "held_object", "delivered", "escaped", "wall_time_s"]
+    assert list(line)[-8:] == ["peak_fixture_force_n", "detail", "held_object", "delivered", "escaped", "moved",
+                               "wall_time_s", "cpu_time_s"]
     assert line["grasp"] == {"center_xyz": [0.01, 0.02, 0.03], "angle_rad": 1.0, "width_m": 0.04}
     # unjudged: the target object only
     assert "grasp_valid" not in _line(AttemptRecord(KEY, REACH, True, "success", 9.0, 5.0, 0.9, 0.2, None, "",

@@ -1,5 +1,5 @@
 """The same seed gives the same attempts: one 3-object pile per controller, record for record
-(wall times aside), against the records committed in ``tests/golden/<set>/``.
+(wall and CPU times aside), against the records committed in ``tests/golden/<set>/``.
 
 Exact equality holds only for the same arithmetic: the same torch, the same precision and, in
 float32, the same kernels (ATen's CPU capability). So each set names the machine it holds for,
@@ -35,6 +35,8 @@ from mvp_tasks.perception.runtime import resolve_precision
 ROOT = Path(__file__).resolve().parents[2]
 GOLDEN = ROOT / "tests" / "golden"
 CONTROLLERS = ("mvp", "single_view", "no_exploration", "fixed_25", "fixed_50")
+#: What a record says the attempt cost the machine: never the same twice.
+MACHINE_COSTS = ("wall_time_s", "cpu_time_s")
 
 
 def _machine() -> dict:
@@ -63,7 +65,7 @@ def _records(output_dir: Path, controller: str, overrides: list[str]) -> list[di
         cfg = compose("config", overrides=["task.num_objects=3", "experiment.piles=1", f"controller={controller}",
                                            f"output_dir={output_dir}", *overrides])
     run(cfg)
-    return [{k: v for k, v in r.items() if "wall" not in k} for r in read_results(output_dir / "results.jsonl")]
+    return [{k: v for k, v in r.items() if k not in MACHINE_COSTS} for r in read_results(output_dir / "results.jsonl")]
 
 
 @pytest.mark.parametrize("controller", CONTROLLERS)

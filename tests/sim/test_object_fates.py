@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import mvp_tasks.tasks  # noqa: F401  (registers ClutterBin-v1)
-from mvp_tasks.fates import fate_changes, fate_counts
+from mvp_tasks.fates import fate_changes, fate_counts, fate_moves
 from mvp_tasks.sensors.depth import IdealDepth
 
 
@@ -37,7 +37,9 @@ def test_a_knocked_out_object_is_on_the_floor_and_the_counts_add_up(env):
     counts = fate_counts(after)
     assert sum(counts.values()) == 4 and counts["in_bin"] == 2
     assert base.count_objects_in_bin() == 2 and base.count_objects_in_drop_bin() == 1
+    assert base.is_in_drop_bin(1) and not base.is_in_drop_bin(0) and not base.is_in_drop_bin(2)
     assert fate_changes(before, after) == ([names[1]], {names[0]: "floor"})
+    assert fate_moves(before, after) == {names[0]: ("in_bin", "floor"), names[1]: ("in_bin", "delivered")}
 
 
 def test_an_object_on_a_wall_top_and_one_touching_the_robot(env):

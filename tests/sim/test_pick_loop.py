@@ -18,7 +18,7 @@ from mvp_tasks.experiment.results import read_results
 
 ROOT = Path(__file__).resolve().parents[2]
 RECORD_FIELDS = {"pile", "attempt", "objects_in_bin", "success", "reason", "sim_time_s", "viewpoints", "quality",
-                 "entropy", "trajectory", "wall_time_s"}
+                 "entropy", "trajectory", "wall_time_s", "cpu_time_s", "moved"}
 SUMMARY_FIELDS = {"attempts", "successes", "success_rate", "success_rate_ci95", "mean_time_s", "mpph",
                   "mean_viewpoints", "config"}
 SMALL = ["task.num_objects=3", "experiment.piles=1"]
@@ -148,7 +148,7 @@ def test_two_shards_of_a_row_merge_to_the_unsharded_run(tmp_path):
     (whole,), (merged,) = find_runs(tmp_path / "whole"), find_runs(tmp_path / "shards")
 
     def comparable(records):
-        return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in records]
+        return [{k: v for k, v in r.items() if k not in ("wall_time_s", "cpu_time_s")} for r in records]
 
     assert [r["pile"] for r in merged.records] == [r["pile"] for r in whole.records]
     assert {r["pile"] for r in merged.records} == {0, 1}
