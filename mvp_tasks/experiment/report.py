@@ -10,6 +10,7 @@ import numpy as np
 
 from mvp_tasks.datatypes import PUSH_STATUSES, PUSH_WAYS
 from mvp_tasks.experiment.archive import RunFiles, load_runs
+from mvp_tasks.experiment.losses import ROUTES, pile_losses
 from mvp_tasks.experiment.metrics import (
     ATTEMPT_REASONS,
     CAPPED_DESCENT_SHARE,
@@ -338,6 +339,68 @@ def _push_lines(runs: list[Run]) -> list[str]:
     return lines
 
 
+def loss_rows(runs: list[Run]) -> list[dict]:
+    """Per row whose records trace every move (``moved``): the objects its finished piles ended
+    with out of both bins, by how they left the bins (``losses.Route``), and how many of them were
+    on the robot on the way."""
+    rows = []
+    for run in runs:
+        traced = [pile_losses(p, sorted((r for r in run.records if r["pile"] == p["pile"]), key=lambda r: r["attempt"]))
+                  for p in run.piles]
+        if not traced or any(t is None for t in traced):
+            continue
+        lost = [o for t in traced for o in t.values()]
+        rows.append({"configuration": run.label, "out_of_both": len(lost),
+                     **{route: sum(o["route"] == route for o in lost) for route in ROUTES},
+                     "via_robot": sum(o["via_robot"] for o in lost)})
+    return rows
+
+
+def _loss_lines(runs: list[Run]) -> list[str]:
+    rows = loss_rows(runs)
+    if not rows:
+        return []
+    lines = ["", "**How the objects out of both bins left them** (each traced to the last attempt that took it out "
+             "of a bin: out of the drop bin after its delivery, pushed, the hand's own object stuck on the fingers "
+             "or dropped, another object carried along after the close or knocked out before it; via the robot: it "
+             "hung on the robot on the way):", "",
+             "| Configuration | Out of both | " + " | ".join(r.replace("_", " ") for r in ROUTES) + " | Via the robot |",
+             "|---|---:|" + "---:|" * (len(ROUTES) + 1)]
+    for r in rows:
+        lines.append(f"| {r['configuration']} | {r['out_of_both']} | " + " | ".join(str(r[k]) for k in ROUTES)
+                     + f" | {r['via_robot']} |")
+    return lines
+
+
+def cost_rows(runs: list[Run]) -> list[dict]:
+    """Per row, what its attempts cost the machines that ran them: the wall-clock hours and, where
+    the records hold it (``cpu_time_s``), the CPU hours (every thread), and the median wall minutes a pile."""
+    rows = []
+    for run in runs:
+        per_pile: dict[int, float] = {}
+        for r in run.records:
+            per_pile[r["pile"]] = per_pile.get(r["pile"], 0.0) + r.get("wall_time_s", 0.0)
+        cpu = [r.get("cpu_time_s") for r in run.records]
+        rows.append({"configuration": run.label, "piles": len(per_pile), "wall_h": sum(per_pile.values()) / 3600,
+                     "cpu_h": None if None in cpu or not cpu else sum(cpu) / 3600,
+                     "pile_wall_min": float(np.median(list(per_pile.values()))) / 60 if per_pile else float("nan")})
+    return rows
+
+
+def _cost_lines(runs: list[Run]) -> list[str]:
+    rows = cost_rows(runs)
+    lines = ["", "**What the runs cost** (the attempts' wall-clock and CPU time, summed, on the machines that ran "
+             "them; a pile: the median of its attempts' wall time summed):", "",
+             "| Configuration | Piles | Wall (h) | CPU (h) | Wall per pile (min) |", "|---|---:|---:|---:|---:|"]
+    for r in rows:
+        cpu = "-" if r["cpu_h"] is None else f"{r['cpu_h']:.2f}"
+        lines.append(f"| {r['configuration']} | {r['piles']} | {r['wall_h']:.2f} | {cpu} | {r['pile_wall_min']:.1f} |")
+    wall, cpus = sum(r["wall_h"] for r in rows), [r["cpu_h"] for r in rows]
+    cpu = "-" if None in cpus else f"{sum(cpus):.2f}"
+    lines.append(f"| All rows | {sum(r['piles'] for r in rows)} | {wall:.2f} | {cpu} | |")
+    return lines
+
+
 def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
     """``table2.md`` and ``table2.csv`` in ``out_dir``."""
     out_dir = Path(out_dir)
@@ -399,7 +462,8 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
         cells += [str(d["judged"]), _fmt(d["grasp_valid_pct"]), _fmt(d["valid_but_failed_pct"]),
                   _fmt(d["executable_pct"]), _fmt(d["executable_success_pct"])]
         lines.append(f"| {r['configuration']} | " + " | ".join(cells) + " |")
-    lines += _fate_lines(runs) + _left_lines(runs) + _material_lines(runs) + _push_lines(runs)
+    lines += (_fate_lines(runs) + _loss_lines(runs) + _left_lines(runs) + _material_lines(runs) + _push_lines(runs)
+              + _cost_lines(runs))
     _write_csv(out_dir / "fates.csv", FATE_COLUMNS, fate_rows(runs))
     md_path.write_text("\n".join(lines) + "\n")
     return md_path, csv_path

@@ -296,3 +296,31 @@ def test_a_row_beyond_the_paper_is_compared_with_its_row_without_the_push():
     (row,) = comparison_rows([plain, pushed])
     assert (row["row"], row["against"], row["piles"]) == ("Single viewpoint + push", "Single viewpoint", 2)
     assert row["difference_pct"] == pytest.approx(25.0)
+
+
+def test_objects_out_of_both_bins_are_counted_by_how_they_left_them(tmp_path):
+    from mvp_tasks.experiment.report import loss_rows, write_table
+
+    old, new = _run("/o/old", [0], key=RowKey.mvp(0.2)), _run("/o/sv", [0])
+    new.piles[0]["fates"] = {"a": "delivered", "b": "floor"}
+    new.records[0].update(held_object="a", phase="release", moved={"a": ["in_bin", "delivered"]})
+    new.records[1].update(held_object=None, phase="close", moved={"b": ["in_bin", "floor"]})
+    (row,) = loss_rows([old, new])  # the row recorded before moves were is left out
+    assert (row["out_of_both"], row["knocked"], row["carried"], row["via_robot"]) == (1, 1, 0, 0)
+    md, _ = write_table([old, new], tmp_path)
+    assert "| Single viewpoint | 1 | 0 | 0 | 0 | 0 | 0 | 1 | 0 | 0 |" in md.read_text()
+
+
+def test_what_the_runs_cost_sums_the_attempts_wall_and_cpu_time(tmp_path):
+    from mvp_tasks.experiment.report import cost_rows, write_table
+
+    run = _run("/o/sv", [0, 1])
+    for r, (wall, cpu) in zip(run.records, [(600, 590), (300, 290), (1200, 1190), (1200, 1190)]):
+        r.update(wall_time_s=wall, cpu_time_s=cpu)
+    (row,) = cost_rows([run])
+    assert row["piles"] == 2 and row["pile_wall_min"] == 27.5  # piles of 900 s and 2,400 s
+    assert (row["wall_h"], row["cpu_h"]) == pytest.approx((3300 / 3600, 3260 / 3600))
+    del run.records[0]["cpu_time_s"]  # recorded before CPU time was: wall time only
+    assert cost_rows([run])[0]["cpu_h"] is None
+    md, _ = write_table([run], tmp_path)
+    assert "| Single viewpoint | 2 | 0.92 | - | 27.5 |" in md.read_text()
