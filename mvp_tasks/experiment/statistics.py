@@ -1,8 +1,9 @@
 """Statistics with the pile as the unit: attempts on one pile are not independent.
 
 Every figure here resamples whole piles (a seeded bootstrap): the success rate of a row, the
-paired difference between two rows on the same piles, and the slope of time per pick against
-the objects in the bin (the paper's Fig. 6). Records are attempt records as in
+paired difference between two rows on the same piles (of success, time per pick, viewpoints or
+MPPH), the slope of a rate against gamma over rows on the same piles, and the slope of time per
+pick against the objects in the bin (the paper's Fig. 6). Records are attempt records as in
 ``results.jsonl``; ``NO_GRASP`` and ``PUSHED`` records are not attempts (``metrics.summarize``). numpy only.
 """
 
@@ -114,6 +115,48 @@ def paired_ratio_difference(a: dict[int, tuple[int, int]], b: dict[int, tuple[in
     with np.errstate(invalid="ignore"):
         diff = ka[draws].sum(1) / na[draws].sum(1) - kb[draws].sum(1) / nb[draws].sum(1)
     return Estimate(float(ka.sum() / na.sum() - kb.sum() / nb.sum()), *_interval(diff, level), len(common), level)
+
+
+def pile_totals(records: list[dict], field: str) -> dict[int, tuple[float, int]]:
+    """Per pile: (the sum of ``field`` over its attempts, its attempts); a row's mean of ``field``
+    per attempt (time per pick, viewpoints) is the ratio of the sums over its piles."""
+    totals: dict[int, list[float]] = {}
+    for r in records:
+        if is_grasp_attempt(r):
+            t = totals.setdefault(int(r["pile"]), [0.0, 0])
+            t[0] += float(r[field])
+            t[1] += 1
+    return {pile: (total, int(n)) for pile, (total, n) in totals.items()}
+
+
+def pile_picks_per_hour(records: list[dict]) -> dict[int, tuple[int, float]]:
+    """Per pile: (successes, the hours its attempts took); MPPH pooled over piles is the ratio of
+    the sums, 3600 x successes / total time = 3600 / mean time per pick x success rate (Sec. VI)."""
+    counts = pile_counts(records)
+    return {pile: (counts[pile][0], total / 3600) for pile, (total, _) in pile_totals(records, "sim_time_s").items()}
+
+
+def paired_slope(rows: dict[float, dict[int, tuple[float, float]]], samples: int = BOOTSTRAP_SAMPLES,
+                 seed: int = BOOTSTRAP_SEED, level: float = 0.95) -> Estimate:
+    """Least-squares slope of a pooled ratio (sum k / sum n per row; (k, n) per pile) against the
+    rows' x (gamma, say), over the piles every row ran, with a paired bootstrap: each resample
+    draws the same piles for every row."""
+    xs = sorted(rows)
+    common = sorted(set.intersection(*(set(rows[x]) for x in xs))) if xs else []
+    if len(xs) < 2 or not common:
+        return Estimate(float("nan"), float("nan"), float("nan"), len(common), level)
+    k = np.array([[rows[x][p][0] for p in common] for x in xs], dtype=float)  # (rows, piles)
+    n = np.array([[rows[x][p][1] for p in common] for x in xs], dtype=float)
+    x = np.array(xs, dtype=float)
+    centred = (x - x.mean()) / ((x - x.mean()) ** 2).sum()
+
+    def slope(chosen: np.ndarray) -> np.ndarray:  # chosen (samples, piles) -> (samples,)
+        with np.errstate(invalid="ignore"):
+            ratios = k[:, chosen].sum(axis=2) / n[:, chosen].sum(axis=2)  # (rows, samples)
+        return centred @ ratios
+
+    value = float(slope(np.arange(len(common))[None, :])[0])
+    return Estimate(value, *_interval(slope(_draws(len(common), samples, seed)), level), len(common), level)
 
 
 def time_slope(records: list[dict], samples: int = 2_000, seed: int = BOOTSTRAP_SEED,

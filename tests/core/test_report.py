@@ -2,6 +2,7 @@
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from mvp_tasks.experiment.report import Run, merge_shards
@@ -66,12 +67,14 @@ def test_comparisons_pair_mvp_with_the_baselines(tmp_path):
     single = _run("/o/sv", [0, 1, 2])
     mvp = _run("/o/mvp", [0, 1, 2], RowKey.mvp(0))
     for r in mvp.records:
-        r.update(success=True, reason="success")
+        r.update(success=True, reason="success", viewpoints=31, sim_time_s=r["sim_time_s"] + 2)
     for p in mvp.piles:  # its piles started with 4 objects: 2 of 4 cleared, as single view's 1 of 2
         p["objects"] = 4
     path = write_comparisons([single, mvp], tmp_path)
     text = path.read_text()
     assert "| MVP, gamma = 0 | Single viewpoint | 3 | +50.0 | +50.0 to +50.0 | 3 | +0.0 | +0.0 to +0.0 |" in text
+    # 30 more views and 2 s more a pick; MPPH 3600 x 6 / 33 s against 3600 x 3 / 21 s
+    assert "| MVP, gamma = 0 | Single viewpoint | 3 | +30.0 | +30.0 to +30.0 | +2.00 | +2.00 to +2.00 | +140 |" in text
     assert (tmp_path / "comparisons.csv").read_text().count("\n") == 2
     per_pile = (tmp_path / "per_pile.csv").read_text().splitlines()
     assert per_pile[0] == "configuration,pile,success_rate_pct" and len(per_pile) == 7
@@ -324,3 +327,25 @@ def test_what_the_runs_cost_sums_the_attempts_wall_and_cpu_time(tmp_path):
     assert cost_rows([run])[0]["cpu_h"] is None
     md, _ = write_table([run], tmp_path)
     assert "| Single viewpoint | 2 | 0.92 | - | 27.5 |" in md.read_text()
+
+
+def test_success_and_mpph_against_gamma_pair_each_mvp_row_with_gamma_zero(tmp_path):
+    from mvp_tasks.experiment.report import gamma_rows, write_comparisons
+
+    runs = {g: _run(f"/o/{g}", [0, 1, 2, 3], RowKey.mvp(g)) for g in (0.0, 0.2, 0.7)}
+    for r in runs[0.0].records:  # gamma = 0 succeeds every time; 0.7 once a pile, twice as fast
+        r.update(success=True, reason="success")
+    for r in runs[0.7].records:
+        r["sim_time_s"] /= 2
+    extra = _run("/o/push", [0], RowKey.mvp(0.2, recovery="push"))  # beyond the paper: not a gamma row
+    rows, slopes = gamma_rows([*runs.values(), extra])
+    assert [g["gamma"] for g in rows] == [0.0, 0.2, 0.7] and rows[0]["success_difference_pct"] == 0.0
+    assert rows[2]["success_difference_pct"] == -50.0 and rows[2]["piles"] == 4
+    assert rows[2]["mpph_difference"] == pytest.approx(3600 * 4 / 14 - 3600 * 8 / 28)
+    assert slopes["success_pct_per_gamma"].value == pytest.approx(np.polyfit([0, 0.2, 0.7], [1, 0.5, 0.5], 1)[0])
+    assert slopes["success_pct_per_gamma"].piles == 4
+    write_comparisons([*runs.values(), extra], tmp_path)
+    text = (tmp_path / "comparisons.md").read_text()
+    assert "| 0.7 | 4 | -50.0 | -50.0 to -50.0 | +0 |" in text and "over the 4 piles every MVP row ran" in text
+    assert (tmp_path / "gamma.csv").read_text().count("\n") == 4
+    assert gamma_rows([runs[0.2], runs[0.7]]) == ([], {})  # no gamma = 0 to pair with

@@ -8,8 +8,11 @@ from mvp_tasks.experiment.statistics import (
     cleared_counts,
     paired_difference,
     paired_ratio_difference,
+    paired_slope,
     per_pile_rates,
     pile_counts,
+    pile_picks_per_hour,
+    pile_totals,
     success_rate,
     time_slope,
 )
@@ -96,3 +99,27 @@ def test_cleared_counts_are_deliveries_of_finished_piles_and_pair_like_rates():
     d = paired_ratio_difference(cleared_counts(records, piles), other, samples=2000)
     assert d.piles == 2 and d.value == pytest.approx(4 / 30 - 1 / 30)
     assert d.low <= d.value <= d.high
+
+
+def test_pile_totals_and_picks_per_hour_leave_out_reaches_that_executed_nothing():
+    records = _records({0: (3, 1), 1: (1, 1)}, time=lambda objects: 2.0 * objects)  # the no_grasp takes 99 s
+    assert pile_totals(records, "sim_time_s") == {0: (40 + 38 + 36 + 34, 4), 1: (40 + 38, 2)}
+    assert pile_totals(records, "viewpoints") == {0: (4.0, 4), 1: (2.0, 2)}
+    per_hour = pile_picks_per_hour(records)
+    assert per_hour == {0: (3, 148 / 3600), 1: (1, 78 / 3600)}
+    k, hours = (sum(v) for v in zip(*per_hour.values()))
+    assert k / hours == pytest.approx(3600 / (226 / 6) * (4 / 6))  # the paper's MPPH of the pooled row
+    d = paired_ratio_difference(pile_totals(records, "sim_time_s"), pile_totals(_records({0: (1, 0)}), "sim_time_s"))
+    assert d.piles == 1 and d.value == pytest.approx(37.0 - 3.0)
+
+
+def test_paired_slope_recovers_a_line_over_rows_on_the_same_piles():
+    rows = {0.0: {0: (8, 10), 1: (6, 10), 2: (7, 10)}, 0.5: {0: (7, 10), 1: (5, 10), 2: (6, 10)},
+            1.0: {0: (6, 10), 1: (4, 10), 2: (5, 10), 3: (0, 10)}}  # pile 3: one row only, left out
+    e = paired_slope(rows, samples=2000)
+    assert e.piles == 3 and e.value == pytest.approx(-0.2)
+    assert e.low == pytest.approx(-0.2) and e.high == pytest.approx(-0.2)  # every pile falls alike
+    noisy = {0.0: {0: (9, 10), 1: (5, 10)}, 1.0: {0: (6, 10), 1: (5, 10)}}
+    e = paired_slope(noisy, samples=2000)
+    assert e.value == pytest.approx(-0.15) and e.low == pytest.approx(-0.3) and e.high == pytest.approx(0.0)
+    assert math.isnan(paired_slope({0.0: rows[0.0]}).value)
