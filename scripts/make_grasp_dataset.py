@@ -87,14 +87,14 @@ def write_shard_atomic(path: Path, depth_m: np.ndarray, grasps: np.ndarray, pile
     tmp.replace(path)
 
 
-def recipe(args: SimpleNamespace, config: LabelConfig, bin_spec: BinSpec) -> dict:
+def recipe(args: SimpleNamespace, config: LabelConfig, bin_spec: BinSpec, rule: ExecutionRule) -> dict:
     return {"generator": "scripts/make_grasp_dataset.py", "task": "ClutterBin-v1", "sensor": args.sensor,
             "num_objects": args.num_objects, "piles": args.piles, "views_per_pile": args.views_per_pile,
             "first_pile_seed": args.first_pile_seed, "camera_height_m": [args.min_height_m, args.max_height_m],
             "height_density": args.height_density,
             "xy_margin_m": args.xy_margin_m, "max_yaw_deg": args.max_yaw_deg,
             "occlusion_tolerance_m": args.occlusion_tolerance_m, "crop_size_px": CROP_SIZE,
-            "labels": asdict(config), "execution_rule": asdict(ExecutionRule()), "bin": asdict(bin_spec)}
+            "labels": asdict(config), "execution_rule": asdict(rule), "bin": asdict(bin_spec)}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -125,11 +125,11 @@ def make_dataset(cfg) -> dict:
     start = time.perf_counter()
     sensor = D435Depth() if args.sensor == "d435" else IdealDepth()
     env = gym.make("ClutterBin-v1", sensor=sensor, num_objects=args.num_objects)
-    config = LabelConfig()
+    config, rule = LabelConfig(), ExecutionRule()
     bin_spec = BinSpec(inner_m=ClutterBinEnv.BIN_INNER_M, wall_height_m=ClutterBinEnv.BIN_WALL_HEIGHT_M)
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
-    the_recipe = recipe(args, config, bin_spec)
+    the_recipe = recipe(args, config, bin_spec, rule)
     views = ViewSampling(args.views_per_pile, args.seed, args.min_height_m, args.max_height_m, args.xy_margin_m,
                          args.max_yaw_deg, args.occlusion_tolerance_m, CROP_SIZE, args.height_density)
     crop = centre_crop((sensor.height, sensor.width), CROP_SIZE, CROP_SIZE)
@@ -147,7 +147,7 @@ def make_dataset(cfg) -> dict:
             continue
         piles = []
         for pile_seed in seeds:
-            piles.append(render_pile(env, pile_seed, views, config, bin_spec, timing))
+            piles.append(render_pile(env, pile_seed, views, config, bin_spec, timing, rule))
             bar.update(1)
         depth = np.concatenate([p["depth_m"] for p in piles])
         per_image = [r for p in piles for r in p["rows"]]

@@ -38,6 +38,9 @@ def test_either_density_takes_one_draw_so_the_rest_of_the_view_is_unchanged():
         assert 0.2 <= xyz[2] <= 0.5
 
 
-def test_an_unknown_density_is_refused_by_name():
-    with pytest.raises(ValueError, match="height_density='log'"):
-        sample_height(np.random.default_rng(0), _views("log"))
+def test_an_unknown_density_or_an_empty_height_range_is_refused_when_the_sampling_is_made():
+    with pytest.raises(ValueError, match="ViewSampling.height_density='log'"):
+        _views("log")
+    with pytest.raises(ValueError, match="min_height_m <= max_height_m, got 0.5, 0.2"):
+        ViewSampling(views_per_pile=20, seed=0, min_height_m=0.5, max_height_m=0.2, xy_margin_m=0.02,
+                     max_yaw_deg=60.0, occlusion_tolerance_m=0.01, crop_size=300)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mvp_tasks.arm.kinematics import rotation_z
+from mvp_tasks.datatypes import ExecutionRule
 from mvp_tasks.perception.preprocessing import centre_crop
 from mvp_tasks.perception.train.labels import LabelConfig, label_pile
 from mvp_tasks.perception.train.projection import project_grasps, visible
@@ -44,6 +45,13 @@ class ViewSampling:
     crop_size: int
     height_density: str = "uniform"
 
+    def __post_init__(self) -> None:
+        if self.height_density not in HEIGHT_DENSITIES:
+            raise ValueError(f"ViewSampling.height_density={self.height_density!r}: expected one of {HEIGHT_DENSITIES}")
+        if not 0 < self.min_height_m <= self.max_height_m:
+            raise ValueError(f"ViewSampling: need 0 < min_height_m <= max_height_m, got {self.min_height_m}, "
+                             f"{self.max_height_m}")
+
 
 #: How a view's height is drawn. ``uniform``: uniform in height. ``inverse_square``: density
 #: proportional to 1 / h^2, the pixels a view from height h puts into one cell of the grid map
@@ -57,9 +65,7 @@ def sample_height(rng: np.random.Generator, views: ViewSampling) -> float:
     low, high = views.min_height_m, views.max_height_m
     if views.height_density == "uniform":
         return float(rng.uniform(low, high))
-    if views.height_density == "inverse_square":  # inverse CDF: 1 / h is uniform
-        return float(1.0 / (1.0 / low - rng.uniform() * (1.0 / low - 1.0 / high)))
-    raise ValueError(f"height_density={views.height_density!r}: expected one of {HEIGHT_DENSITIES}")
+    return float(1.0 / (1.0 / low - rng.uniform() * (1.0 / low - 1.0 / high)))  # inverse_square: 1 / h uniform
 
 
 class CameraMover:
@@ -119,8 +125,9 @@ def pile_geometry(env) -> tuple[list, np.ndarray]:
 
 
 def render_pile(env, pile_seed: int, views: ViewSampling, config: LabelConfig, bin_spec: BinSpec,
-                timing: dict) -> dict:
-    """Reset to a pile, label it, render its views: depth crops, grasp rows and statistics."""
+                timing: dict, rule: ExecutionRule | None = None) -> dict:
+    """Reset to a pile, label it (the grasps the hand can execute by ``rule``, default
+    ``ExecutionRule()``), render its views: depth crops, grasp rows and statistics."""
     from mvp_tasks.tasks import read_wrist_frame
 
     t0 = time.perf_counter()
@@ -128,7 +135,7 @@ def render_pile(env, pile_seed: int, views: ViewSampling, config: LabelConfig, b
     mover = CameraMover(env)
     t1 = time.perf_counter()
     parts, poses = pile_geometry(env)
-    world = label_pile(parts, poses, np.random.default_rng([views.seed, pile_seed, 1]), config, bin_spec)
+    world = label_pile(parts, poses, np.random.default_rng([views.seed, pile_seed, 1]), config, bin_spec, rule=rule)
     t2 = time.perf_counter()
     rng = np.random.default_rng([views.seed, pile_seed, 0])
     depths, rows, heights, ik_failures = [], [], [], 0
