@@ -16,6 +16,9 @@ from mvp_tasks.arm.kinematics import interpolate_poses, rotation_z
 from mvp_tasks.arm.tuning import N_ARM, PATH_STEP_M, PATH_STEP_RAD
 from mvp_tasks.datatypes import ExecutableChoice, ExecutionRule, Grasp, GraspOutcome, HeightField
 
+#: Physics steps the hand waits at the top of its retreat from the drop bin before the delivery is judged.
+RETREAT_SETTLE_STEPS = 25
+
 
 class Grasping:
     """``choose_grasp`` and ``execute_grasp`` (see ``PandaArm``)."""
@@ -110,7 +113,8 @@ class Grasping:
         return self.execute(self.as_choice(grasp, surface, yaw_rad))
 
     def execute(self, choice: ExecutableChoice) -> GraspOutcome:
-        """Pre-grasp, open, timed descent, close, lift, transport and release; never raises for a failure.
+        """Pre-grasp, open, timed descent, close, lift, transport, release and (with
+        ``retreat_after_release``) the retreat straight up; never raises for a failure.
 
         The choice is executed as it is: the TCP (fingertip centre, link ``panda_hand_tcp``) goes
         to ``choice.tcp_xyz`` raised by its yaw's ``raised_m``, the fingers open to
@@ -162,22 +166,32 @@ class Grasping:
             if self._move_line(over_drop_bin, "lower") == "collision":
                 return self._outcome("collision", closed_s, "collision lowering into the drop bin", phase="release",
                                      object_index=held, **closed)
+        reason, detail, phase = self.release(held)
+        return self._outcome(reason, closed_s, detail, phase=phase, object_index=held, **closed)
+
+    def release(self, held: int) -> tuple[str, str, str]:
+        """Open the fingers where the hand stands (over the drop bin), wait until object ``held``
+        rests in the drop bin (at most ``settle_timeout_s``), retreat straight up with
+        ``retreat_after_release``, and judge the delivery: (reason, detail, phase). ``stuck`` when
+        the object still touches a finger, ``success`` when it lies in the drop bin, else ``dropped``."""
+        env = self._env
         still_held = held in self._contacts().pinched_objects
         self._move_fingers(self._finger_limits[0, 1])
         for _ in range(int(round(self.settle_timeout_s / self._sim_dt)) // 5):
             if env.is_in_drop_bin(held) and self._object_resting(held):
                 break
             self._hold(5)
+        if self.retreat_after_release:  # what the fingers still hold goes up with them; what rests stays
+            self._back_off_up()
+            self._hold(RETREAT_SETTLE_STEPS)
         on_fingers = self._contacts()
         if held in on_fingers.left_objects | on_fingers.right_objects:  # a ring round a finger, say
-            return self._outcome("stuck", closed_s, "it stayed on the fingers after they opened", phase="release",
-                                 object_index=held, **closed)
-        reason = "success" if env.is_in_drop_bin(held) else "dropped"
-        detail = "" if reason == "success" else (
-            "it is not in the drop bin: " + ("it left the drop bin after the release" if still_held
-                                                else "it slipped out before the release"))
-        return self._outcome(reason, closed_s, detail, phase="release" if still_held else "transport",
-                             object_index=held, **closed)
+            return "stuck", "it stayed on the fingers after they opened", "release"
+        if env.is_in_drop_bin(held):
+            return "success", "", "release"
+        detail = "it is not in the drop bin: " + ("it left the drop bin after the release" if still_held
+                                                  else "it slipped out before the release")
+        return "dropped", detail, "release" if still_held else "transport"
 
     def _outcome(self, reason: str, closed_s: float | None = None, detail: str = "", phase: str = "",
                  **fields) -> GraspOutcome:

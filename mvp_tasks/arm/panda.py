@@ -73,7 +73,11 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
     fingertip centre (TCP) above the bin floor a grasp may ask for (the fingertips reach ~1 cm
     below it); ``lift_height_m``: TCP height of the lift and transport; ``release_height_m``:
     the TCP goes down to this height over the drop bin before the fingers open (an object
-    released from the transport height bounces out); ``velocity_scale`` /
+    released from the transport height bounces out); ``retreat_after_release``: after the
+    fingers open, the hand retreats straight up to ``lift_height_m`` before the delivery is
+    judged, so that an object resting in the drop bin against a finger is delivered and one
+    hanging on a finger goes up with it (``stuck``), as the paper's scales would weigh the one and
+    not the other (False: judged at the release pose, any finger contact ``stuck``); ``velocity_scale`` /
     ``acceleration_scale``: fractions of the Panda's joint limits for the timed motions;
     ``gripper_speed_mps``: the rate the opening changes; ``collision_force_n``: a contact force
     between robot and bins/ground above this aborts the motion (``"collision"``);
@@ -101,7 +105,8 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
                  start_jitter_m: float = 0.05, start_jitter: str = "normal", workspace_half_xy_m: float = 0.15,
                  pregrasp_height_m: float = 0.05, grasp_width_margin_m: float = 0.01,
                  max_opening_m: float = PANDA_MAX_OPENING_M, min_tcp_height_m: float = 0.012,
-                 lift_height_m: float = 0.25, release_height_m: float = 0.15, velocity_scale: float = 0.5,
+                 lift_height_m: float = 0.25, release_height_m: float = 0.15, retreat_after_release: bool = True,
+                 velocity_scale: float = 0.5,
                  acceleration_scale: float = 0.5,
                  gripper_speed_mps: float = 0.1, collision_force_n: float = 50.0,
                  contact_stop_force_n: float = 20.0, settle_timeout_s: float = 1.0,
@@ -139,6 +144,7 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
         self.min_tcp_height_m = float(min_tcp_height_m)
         self.lift_height_m = float(lift_height_m)
         self.release_height_m = float(release_height_m)
+        self.retreat_after_release = check_bool("arm.retreat_after_release", retreat_after_release)
         self.velocity_limits_radps = PANDA_VELOCITY_LIMITS_RADPS * velocity_scale
         self.acceleration_limits_radps2 = PANDA_ACCELERATION_LIMITS_RADPS2 * acceleration_scale
         self.gripper_speed_mps = float(gripper_speed_mps)

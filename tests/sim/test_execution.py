@@ -83,6 +83,23 @@ def test_a_grasp_across_a_wall_is_raised_over_it_and_not_struck(env):
                                  abs=1e-6)
 
 
+@pytest.mark.parametrize("retreat", [True, False])
+def test_the_delivery_is_judged_after_the_hand_retreats_from_the_drop_bin(env, retreat):
+    """With ``retreat_after_release`` the hand backs up to the transport height before the delivery
+    is judged (an object still on a finger would go up with it); without, it is judged where the
+    fingers opened. The box lies in the drop bin either way."""
+    pose = squared_box(env)
+    v = box_vertices(env.unwrapped)
+    centre = 0.5 * (v.min(0) + v.max(0))
+    grasp = Grasp(np.array([centre[0], centre[1], v[:, 2].max() - 0.02]), 0.0, float(np.ptp(v[:, 1])), quality=1.0)
+    arm = PandaArm(env=env, seed=0, retreat_after_release=retreat)
+    arm.move_to_start()
+    outcome = arm.execute_grasp(grasp, yaw_rad=0.0)
+    assert outcome.reason == "success" and env.unwrapped.is_in_drop_bin(0), (outcome.detail, pose)
+    tcp_z = arm.tcp_xyz[2]
+    assert tcp_z == pytest.approx(arm.lift_height_m if retreat else arm.release_height_m, abs=0.01)
+
+
 # ----------------------------------------------------------------------------- the oracle and the judge
 
 
