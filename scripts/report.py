@@ -5,7 +5,8 @@
 
 The shards of a row (runs that differ only in ``experiment.pile_start`` / ``experiment.piles``)
 are merged into one row. Writes table2.md, table2.csv, comparisons.md / .csv (MVP against the
-baselines, paired over piles), time_vs_objects.csv, per_pile.csv, fig5_camera_paths.png,
+baselines, paired over piles), gamma.csv, reproduces.md / .csv (the paper's findings against
+ours, mvp_tasks/experiment/findings.py), time_vs_objects.csv, per_pile.csv, fig5_camera_paths.png,
 fig6_time_vs_objects.png and success_rates.png into the folder (or ``out``); ``archive=true``
 also writes records.jsonl.gz, every run's config, piles and attempts in one file
 (mvp_tasks/experiment/archive.py); ``reference=ARCHIVE`` also writes agreement.md, each row
@@ -22,7 +23,7 @@ from mvp_tasks.experiment.figures import (
     plot_success_rates,
     plot_time_vs_objects,
 )
-from mvp_tasks.experiment.report import rows_of, write_comparisons, write_table
+from mvp_tasks.experiment.report import rows_of, write_comparisons, write_findings, write_table
 from mvp_tasks.experiment.rows import RowKey
 
 
@@ -40,11 +41,13 @@ def report(cfg) -> int:
     out.mkdir(parents=True, exist_ok=True)
     md, csv_path = write_table(runs, out)
     comparisons = write_comparisons(runs, out)
+    findings = write_findings(runs, out)
     figures = [plot_paths_comparison(runs, out / "fig5_camera_paths.png"),
                plot_time_vs_objects(runs, out / "fig6_time_vs_objects.png"),
                plot_success_rates(runs, out / "success_rates.png")]
     print(md.read_text())
     print(comparisons.read_text())
+    print(findings.read_text())
     if cfg.reference:
         reference = Path(cfg.reference)
         if not reference.exists():

@@ -10,6 +10,7 @@ import numpy as np
 
 from mvp_tasks.datatypes import PUSH_STATUSES, PUSH_WAYS
 from mvp_tasks.experiment.archive import RunFiles, load_runs
+from mvp_tasks.experiment.findings import finding_rows
 from mvp_tasks.experiment.losses import ROUTES, pile_losses
 from mvp_tasks.experiment.metrics import (
     ATTEMPT_REASONS,
@@ -624,5 +625,32 @@ def write_comparisons(runs: list[Run], out_dir: Path) -> Path:
               f"{r['slope_ci95_low']:+.3f} to {r['slope_ci95_high']:+.3f} | {r['change_1_to_20_pct']:+.0f} % | "
               f"{r['change_ci95_low_pct']:+.0f} to {r['change_ci95_high_pct']:+.0f} % |" for r in slopes]
     path = out_dir / "comparisons.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+FINDING_COLUMNS = ("claim", "unit", "paper", "ours", "ci95_low", "ci95_high", "piles", "verdict")
+
+
+def write_findings(runs: list[Run], out_dir: Path) -> Path:
+    """``reproduces.md`` / ``.csv`` in ``out_dir``: each of the paper's findings whose rows are
+    present, the paper's figure beside ours and the verdict (``experiment.findings``)."""
+    out_dir = Path(out_dir)
+    rows = finding_rows({run.key: run.records for run in runs})
+    _write_csv(out_dir / "reproduces.csv", FINDING_COLUMNS, rows)
+    lines = ["**What reproduces** (the paper's findings, Morrison et al. 2019, Sec. VI: each a paired difference "
+             "between two rows on the piles both ran, or Fig. 6's rise of time per pick from 1 object to 20 over "
+             "every MVP row; 95 % intervals of a paired bootstrap over piles. Held: our interval lies on the "
+             "paper's side of zero; not held: on the other side, or it holds zero but not the paper's figure; "
+             "unresolved: it holds both):", "",
+             "| The paper's finding | Paper | Ours | 95 % CI | Piles | Verdict |", "|---|---:|---:|---:|---:|---|"]
+    for r in rows:
+        digits = 2 if r["unit"] == "s" else (0 if r["unit"] == "MPPH" else 1)
+        fmt = f"{{:+.{digits}f}}"
+        lines.append(f"| {r['claim']} | {fmt.format(r['paper'])} {r['unit']} | {fmt.format(r['ours'])} | "
+                     f"{fmt.format(r['ci95_low'])} to {fmt.format(r['ci95_high'])} | {r['piles']} | {r['verdict']} |")
+    if not rows:
+        lines.append("| (none of the rows the findings compare are present) | | | | | |")
+    path = out_dir / "reproduces.md"
     path.write_text("\n".join(lines) + "\n")
     return path

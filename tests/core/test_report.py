@@ -349,3 +349,17 @@ def test_success_and_mpph_against_gamma_pair_each_mvp_row_with_gamma_zero(tmp_pa
     assert "| 0.7 | 4 | -50.0 | -50.0 to -50.0 | +0 |" in text and "over the 4 piles every MVP row ran" in text
     assert (tmp_path / "gamma.csv").read_text().count("\n") == 4
     assert gamma_rows([runs[0.2], runs[0.7]]) == ([], {})  # no gamma = 0 to pair with
+
+
+def test_what_reproduces_sets_the_papers_findings_beside_ours(tmp_path):
+    from mvp_tasks.experiment.report import write_findings
+
+    single, mvp = _run("/o/sv", [0, 1, 2]), _run("/o/mvp", [0, 1, 2], RowKey.mvp(0.2))
+    for r in mvp.records:
+        r.update(success=True, reason="success")
+    text = write_findings([single, mvp], tmp_path).read_text()
+    assert ("| MVP (gamma = 0.2) succeeds more often than single view | +11.0 points | +50.0 | +50.0 to +50.0 | 3 | "
+            "held |") in text
+    assert (tmp_path / "reproduces.csv").read_text().startswith("claim,unit,paper,ours")
+    (tmp_path / "alone").mkdir()
+    assert "none of the rows" in write_findings([single], tmp_path / "alone").read_text()
