@@ -18,12 +18,13 @@ from pathlib import Path
 from mvp_tasks.cli import ToolError, run_tool
 from mvp_tasks.experiment.agreement import write_agreement
 from mvp_tasks.experiment.archive import ARCHIVE_NAME, load_runs, write_archive
+from mvp_tasks.experiment.comparisons import write_comparisons, write_findings
 from mvp_tasks.experiment.figures import (
     plot_paths_comparison,
     plot_success_rates,
     plot_time_vs_objects,
 )
-from mvp_tasks.experiment.report import rows_of, write_comparisons, write_findings, write_table
+from mvp_tasks.experiment.report import rows_of, write_table
 from mvp_tasks.experiment.rows import RowKey
 
 

@@ -62,7 +62,7 @@ def test_stress_summary():
 
 
 def test_comparisons_pair_mvp_with_the_baselines(tmp_path):
-    from mvp_tasks.experiment.report import write_comparisons
+    from mvp_tasks.experiment.comparisons import write_comparisons
 
     single = _run("/o/sv", [0, 1, 2])
     mvp = _run("/o/mvp", [0, 1, 2], RowKey.mvp(0))
@@ -139,7 +139,8 @@ def test_an_mvp_run_without_gamma_is_one_row():
 
 def test_rows_are_found_by_their_config_not_their_label(tmp_path):
     from mvp_tasks.experiment.archive import RunFiles
-    from mvp_tasks.experiment.report import rows_of, write_comparisons
+    from mvp_tasks.experiment.comparisons import write_comparisons
+    from mvp_tasks.experiment.report import rows_of
 
     def files(name, controller, perception=_GGCNN):
         run = _run(f"/o/{name}", [0, 1])
@@ -291,7 +292,7 @@ def test_pushes_are_reported_with_the_attempts_after_them_and_are_not_attempts(t
 
 
 def test_a_row_beyond_the_paper_is_compared_with_its_row_without_the_push():
-    from mvp_tasks.experiment.report import comparison_rows
+    from mvp_tasks.experiment.comparisons import comparison_rows
 
     pushed = _run("/o/push", [0, 1], key=RowKey.single_view(recovery="push"), label="Single viewpoint + push")
     pushed.records[1]["success"] = True  # pile 0: 2 of 2 against 1 of 2
@@ -330,7 +331,7 @@ def test_what_the_runs_cost_sums_the_attempts_wall_and_cpu_time(tmp_path):
 
 
 def test_success_and_mpph_against_gamma_pair_each_mvp_row_with_gamma_zero(tmp_path):
-    from mvp_tasks.experiment.report import gamma_rows, write_comparisons
+    from mvp_tasks.experiment.comparisons import gamma_rows, write_comparisons
 
     runs = {g: _run(f"/o/{g}", [0, 1, 2, 3], RowKey.mvp(g)) for g in (0.0, 0.2, 0.7)}
     for r in runs[0.0].records:  # gamma = 0 succeeds every time; 0.7 once a pile, twice as fast
@@ -352,7 +353,7 @@ def test_success_and_mpph_against_gamma_pair_each_mvp_row_with_gamma_zero(tmp_pa
 
 
 def test_what_reproduces_sets_the_papers_findings_beside_ours(tmp_path):
-    from mvp_tasks.experiment.report import write_findings
+    from mvp_tasks.experiment.comparisons import write_findings
 
     single, mvp = _run("/o/sv", [0, 1, 2]), _run("/o/mvp", [0, 1, 2], RowKey.mvp(0.2))
     for r in mvp.records:
