@@ -17,7 +17,8 @@ class ContactReading:
 
     ``fixture_force_n``: the largest force between a robot link and a fixture (bin walls and
     floors, the ground), with that link's name in ``fixture_link`` and the fixture's in
-    ``fixture_name``; ``object_force_n``: the largest between a robot link and an object;
+    ``fixture_name``; ``object_force_n``: the largest between a robot link and an object, that
+    link's name in ``object_link`` and the object's index in ``object_index`` (None: none);
     ``left_objects`` / ``right_objects``: the indices of the objects each finger presses on
     (over ``touch_force_n``).
     """
@@ -28,6 +29,8 @@ class ContactReading:
     object_force_n: float = 0.0
     left_objects: frozenset[int] = frozenset()
     right_objects: frozenset[int] = frozenset()
+    object_link: str = ""
+    object_index: int | None = None
 
     @property
     def pinched_objects(self) -> frozenset[int]:
@@ -59,7 +62,8 @@ class ContactMonitor:
         return name
 
     def read(self, contacts, dt_s: float) -> ContactReading:
-        fixture_force, fixture_link, fixture_name, object_force = 0.0, "", "", 0.0
+        fixture_force, fixture_link, fixture_name = 0.0, "", ""
+        object_force, object_link, object_index = 0.0, "", None
         left, right = set(), set()
         name = self._name
         for c in contacts:
@@ -83,7 +87,8 @@ class ContactMonitor:
                 if force > fixture_force:
                     fixture_force, fixture_link, fixture_name = force, link, other
                 continue
-            object_force = max(object_force, force)
+            if force > object_force:
+                object_force, object_link, object_index = force, link, index
             if force < self.touch_force_n:
                 continue  # within the contact offset but not pressing
             if link == self.left:
@@ -91,4 +96,4 @@ class ContactMonitor:
             elif link == self.right:
                 right.add(index)
         return ContactReading(fixture_force, fixture_link, fixture_name, object_force, frozenset(left),
-                              frozenset(right))
+                              frozenset(right), object_link, object_index)

@@ -18,6 +18,8 @@ from mvp_tasks.datatypes import ExecutableChoice, ExecutionRule, Grasp, GraspOut
 
 #: Physics steps the hand waits at the top of its retreat from the drop bin before the delivery is judged.
 RETREAT_SETTLE_STEPS = 25
+#: A motion that times out names the object a link presses on at least this hard (what blocked it).
+TIMEOUT_PRESS_N = 1.0
 
 
 class Grasping:
@@ -230,5 +232,9 @@ class Grasping:
         stopped_s = self.sim_time_s
         link = self._collided[0] if status == "collision" else ""
         detail = f"{status} in the {phase}" + (f" ({link})" if link else "")
+        pressing = self._contacts()
+        if status == "timeout" and pressing.object_index is not None and pressing.object_force_n >= TIMEOUT_PRESS_N:
+            detail += (f" ({pressing.object_link} pressing on {self._env.object_name(pressing.object_index)}, "
+                       f"{pressing.object_force_n:.0f} N)")
         self._back_off_up()
         return self._outcome(status, stopped_s, detail, phase=phase)

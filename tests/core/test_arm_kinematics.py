@@ -133,6 +133,8 @@ def test_contact_monitor_sorts_fixtures_objects_and_fingers():
     reading = monitor.read(contacts, dt_s=0.01)
     assert reading.fixture_force_n == pytest.approx(50.0) and reading.fixture_link == "hand"
     assert reading.object_force_n == pytest.approx(5.0)
+    assert (reading.object_link, reading.object_index) == ("left", 1)  # the strongest press on an object
+    assert monitor.read(contacts[:2], dt_s=0.01).object_index is None
     assert reading.left_objects == {1} and reading.right_objects == {1} and reading.pinched_objects == {1}
 
 
