@@ -80,7 +80,8 @@ def _paper_slope(field: str) -> float:
 def gamma_rows(runs: list[Run]) -> tuple[list[dict], dict]:
     """Success and MPPH against gamma (the paper's Table II, MVP rows): each gamma's paired
     difference from gamma = 0 on the piles both ran; and the least-squares slopes of success and
-    MPPH against gamma over the piles every MVP row ran (``statistics.paired_slope``)."""
+    MPPH against gamma over the piles every MVP row ran (``statistics.paired_slope``: success as a
+    fraction per unit gamma, MPPH per unit gamma)."""
     by_gamma = _gamma_runs(runs)
     if len(by_gamma) < 2 or 0.0 not in by_gamma:
         return [], {}
@@ -94,7 +95,7 @@ def gamma_rows(runs: list[Run]) -> tuple[list[dict], dict]:
                      "mpph_difference": m.value, "mpph_ci95_low": m.low, "mpph_ci95_high": m.high})
     success = paired_slope({g: pile_counts(r.records) for g, r in by_gamma.items()})
     picks = paired_slope({g: pile_picks_per_hour(r.records) for g, r in by_gamma.items()})
-    return rows, {"success_pct_per_gamma": success, "mpph_per_gamma": picks}
+    return rows, {"success_per_gamma": success, "mpph_per_gamma": picks}
 
 
 def slope_rows(runs: list[Run]) -> list[dict]:
@@ -145,7 +146,7 @@ def write_comparisons(runs: list[Run], out_dir: Path) -> Path:
     gammas, slopes_over_gamma = gamma_rows(runs)
     write_csv(out_dir / "gamma.csv", GAMMA_COLUMNS, gammas)
     if gammas:
-        success, picks = slopes_over_gamma["success_pct_per_gamma"], slopes_over_gamma["mpph_per_gamma"]
+        success, picks = slopes_over_gamma["success_per_gamma"], slopes_over_gamma["mpph_per_gamma"]
         lines += ["", "**Success and MPPH against gamma** (each MVP row minus gamma = 0 on the piles both ran, "
                   "paired-bootstrap 95 % intervals; the paper: success 80 % at gamma = 0 falling to 74 % at 0.7, "
                   "MPPH 273 rising to 308 at 0.2, then 292 at 0.7):", "",

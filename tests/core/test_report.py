@@ -343,8 +343,8 @@ def test_success_and_mpph_against_gamma_pair_each_mvp_row_with_gamma_zero(tmp_pa
     assert [g["gamma"] for g in rows] == [0.0, 0.2, 0.7] and rows[0]["success_difference_pct"] == 0.0
     assert rows[2]["success_difference_pct"] == -50.0 and rows[2]["piles"] == 4
     assert rows[2]["mpph_difference"] == pytest.approx(3600 * 4 / 14 - 3600 * 8 / 28)
-    assert slopes["success_pct_per_gamma"].value == pytest.approx(np.polyfit([0, 0.2, 0.7], [1, 0.5, 0.5], 1)[0])
-    assert slopes["success_pct_per_gamma"].piles == 4
+    assert slopes["success_per_gamma"].value == pytest.approx(np.polyfit([0, 0.2, 0.7], [1, 0.5, 0.5], 1)[0])
+    assert slopes["success_per_gamma"].piles == 4
     write_comparisons([*runs.values(), extra], tmp_path)
     text = (tmp_path / "comparisons.md").read_text()
     assert "| 0.7 | 4 | -50.0 | -50.0 to -50.0 | +0 |" in text and "over the 4 piles every MVP row ran" in text
