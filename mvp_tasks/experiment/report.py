@@ -341,8 +341,10 @@ def loss_rows(runs: list[Run]) -> list[dict]:
     on the robot on the way."""
     rows = []
     for run in runs:
-        traced = [pile_losses(p, sorted((r for r in run.records if r["pile"] == p["pile"]), key=lambda r: r["attempt"]))
-                  for p in run.piles]
+        by_pile: dict[int, list[dict]] = {}
+        for r in sorted(run.records, key=lambda r: (r["pile"], r["attempt"])):
+            by_pile.setdefault(r["pile"], []).append(r)
+        traced = [pile_losses(p, by_pile.get(p["pile"], [])) for p in run.piles]
         if not traced or any(t is None for t in traced):
             continue
         lost = [o for t in traced for o in t.values()]
