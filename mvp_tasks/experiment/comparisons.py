@@ -12,7 +12,7 @@ import numpy as np
 from mvp_tasks.experiment.findings import finding_rows
 from mvp_tasks.experiment.paper import PAPER_TABLE_II
 from mvp_tasks.experiment.report import Run, write_csv
-from mvp_tasks.experiment.rows import RowKey
+from mvp_tasks.experiment.rows import GRID_MAP, RowKey
 from mvp_tasks.experiment.statistics import (
     cleared_counts,
     paired_difference,
@@ -28,6 +28,9 @@ from mvp_tasks.experiment.statistics import (
 #: The comparisons the paper makes (Morrison et al. 2019, Sec. VI): MVP against each baseline.
 COMPARED = (RowKey.mvp(0.0), RowKey.mvp(0.2))
 BASELINES = (RowKey.single_view(), RowKey.no_exploration(), RowKey.fixed(50))
+#: The same comparison with ground-truth perception: MVP against a single view of the same grid map,
+#: which tells the controller's share of a difference from the detector's.
+ORACLE_PAIR = (RowKey.mvp(0.2, perception="oracle"), RowKey.single_view(perception="oracle", variant=GRID_MAP))
 COMPARISON_COLUMNS = ("row", "against", "piles", "difference_pct", "ci95_low_pct", "ci95_high_pct",
                       "cleared_piles", "cleared_difference_pct", "cleared_ci95_low_pct", "cleared_ci95_high_pct",
                       "viewpoints_difference", "viewpoints_ci95_low", "viewpoints_ci95_high",
@@ -40,11 +43,11 @@ SLOPE_COLUMNS = ("configuration", "piles", "slope_s_per_object", "slope_ci95_low
 
 
 def comparison_rows(runs: list[Run]) -> list[dict]:
-    """The paper's comparisons present among ``runs``, and each row beyond the paper against its
-    row without the push: the paired differences on shared piles of the success rate (per attempt)
+    """The paper's comparisons present among ``runs``, the oracle rows' pair (:data:`ORACLE_PAIR`),
+    and each row beyond the paper against its row without the push: the paired differences on shared piles of the success rate (per attempt)
     and of the objects cleared (per object the finished piles started with)."""
     by_key = {run.key: run for run in runs}
-    pairs = [(row, baseline) for row in COMPARED for baseline in BASELINES]
+    pairs = [(row, baseline) for row in COMPARED for baseline in BASELINES] + [ORACLE_PAIR]
     pairs += [(key, replace(key, recovery="none")) for key in by_key if key.recovery != "none"]
     rows = []
     for row, baseline in pairs:
@@ -123,7 +126,8 @@ def write_comparisons(runs: list[Run], out_dir: Path) -> Path:
     lines = ["**MVP against the baselines** (the row minus the baseline, in points, on the piles both ran; "
              "95 % intervals of a paired bootstrap over those piles, 10,000 resamples, seeded. Success: per "
              "executed grasp. Cleared: objects delivered per object the finished piles started with, which "
-             "does not reward a row for stopping early):", "",
+             "does not reward a row for stopping early. The oracle rows: the same comparison with ground-truth "
+             "perception, the controller's share of a difference without the detector's):", "",
              "| Row | Against | Piles | Success difference (points) | 95 % CI | Piles finished | "
              "Cleared difference (points) | 95 % CI |", "|---|---|---:|---:|---:|---:|---:|---:|"]
     lines += [f"| {c['row']} | {c['against']} | {c['piles']} | {c['difference_pct']:+.1f} | "

@@ -302,6 +302,19 @@ def test_a_row_beyond_the_paper_is_compared_with_its_row_without_the_push():
     assert row["difference_pct"] == pytest.approx(25.0)
 
 
+def test_the_oracle_rows_are_compared_with_each_other():
+    from mvp_tasks.experiment.comparisons import comparison_rows
+    from mvp_tasks.experiment.rows import GRID_MAP
+
+    mvp = _run("/o/omvp", [0, 1], key=RowKey.mvp(0.2, perception="oracle"), label="MVP oracle")
+    mvp.records[1]["success"] = True
+    single = _run("/o/osv", [0, 1], key=RowKey.single_view(perception="oracle", variant=GRID_MAP), label="SV oracle")
+    plain = _run("/o/sv", [0, 1], label="Single viewpoint")  # not the oracle's baseline
+    (row,) = comparison_rows([plain, single, mvp])
+    assert (row["row"], row["against"], row["piles"]) == ("MVP oracle", "SV oracle", 2)
+    assert row["difference_pct"] == pytest.approx(25.0)
+
+
 def test_objects_out_of_both_bins_are_counted_by_how_they_left_them(tmp_path):
     from mvp_tasks.experiment.report import loss_rows, write_table
 
