@@ -39,7 +39,8 @@ COMPARISON_COLUMNS = ("row", "against", "piles", "difference_pct", "ci95_low_pct
 GAMMA_COLUMNS = ("gamma", "piles", "success_difference_pct", "success_ci95_low_pct", "success_ci95_high_pct",
                  "mpph_difference", "mpph_ci95_low", "mpph_ci95_high")
 SLOPE_COLUMNS = ("configuration", "piles", "slope_s_per_object", "slope_ci95_low", "slope_ci95_high",
-                 "change_1_to_20_pct", "change_ci95_low_pct", "change_ci95_high_pct")
+                 "change_1_to_20_pct", "change_ci95_low_pct", "change_ci95_high_pct",
+                 "views_change_1_to_20_pct", "views_change_ci95_low_pct", "views_change_ci95_high_pct")
 
 
 def comparison_rows(runs: list[Run]) -> list[dict]:
@@ -102,14 +103,17 @@ def gamma_rows(runs: list[Run]) -> tuple[list[dict], dict]:
 
 
 def slope_rows(runs: list[Run]) -> list[dict]:
-    """Fig. 6 per row: time per pick against the objects in the bin, its slope and the 1 -> 20 change."""
+    """Fig. 6 per row: time per pick against the objects in the bin, its slope and the 1 -> 20 change,
+    and the 1 -> 20 change of the viewpoints per attempt."""
     rows = []
     for run in runs:
         slope, change = time_slope(run.records)
+        _, views = time_slope(run.records, field="viewpoints")
         rows.append({"configuration": run.label, "piles": slope.piles, "slope_s_per_object": slope.value,
                      "slope_ci95_low": slope.low, "slope_ci95_high": slope.high,
                      "change_1_to_20_pct": 100 * change.value, "change_ci95_low_pct": 100 * change.low,
-                     "change_ci95_high_pct": 100 * change.high})
+                     "change_ci95_high_pct": 100 * change.high, "views_change_1_to_20_pct": 100 * views.value,
+                     "views_change_ci95_low_pct": 100 * views.low, "views_change_ci95_high_pct": 100 * views.high})
     return rows
 
 
@@ -167,12 +171,16 @@ def write_comparisons(runs: list[Run], out_dir: Path) -> Path:
                   f"and {_paper_slope('mpph'):+.0f}."]
     lines += ["", "**Time per pick against objects in the bin** (Fig. 6; least-squares over the row's attempts, "
               "95 % interval of a bootstrap over piles; the change is what the slope makes from 1 object to "
-              "20, the paper: +20 %):", "",
-              "| Configuration | Piles | Slope (s per object) | 95 % CI | 1 -> 20 objects | 95 % CI |",
-              "|---|---:|---:|---:|---:|---:|"]
+              "20, the paper: +20 %; viewpoints: the same fit of the viewpoints per attempt, the paper's "
+              "reason for the rise, that MVP looks longer at a more cluttered bin):", "",
+              "| Configuration | Piles | Slope (s per object) | 95 % CI | 1 -> 20 objects | 95 % CI | "
+              "Viewpoints, 1 -> 20 objects | 95 % CI |",
+              "|---|---:|---:|---:|---:|---:|---:|---:|"]
     lines += [f"| {r['configuration']} | {r['piles']} | {r['slope_s_per_object']:+.3f} | "
               f"{r['slope_ci95_low']:+.3f} to {r['slope_ci95_high']:+.3f} | {r['change_1_to_20_pct']:+.0f} % | "
-              f"{r['change_ci95_low_pct']:+.0f} to {r['change_ci95_high_pct']:+.0f} % |" for r in slopes]
+              f"{r['change_ci95_low_pct']:+.0f} to {r['change_ci95_high_pct']:+.0f} % | "
+              f"{r['views_change_1_to_20_pct']:+.0f} % | {r['views_change_ci95_low_pct']:+.0f} to "
+              f"{r['views_change_ci95_high_pct']:+.0f} % |" for r in slopes]
     path = out_dir / "comparisons.md"
     path.write_text("\n".join(lines) + "\n")
     return path

@@ -160,14 +160,16 @@ def paired_slope(rows: dict[float, dict[int, tuple[float, float]]], samples: int
 
 
 def time_slope(records: list[dict], samples: int = 2_000, seed: int = BOOTSTRAP_SEED,
-               level: float = 0.95) -> tuple[Estimate, Estimate]:
+               level: float = 0.95, field: str = "sim_time_s") -> tuple[Estimate, Estimate]:
     """Fig. 6: least-squares slope of time per pick (s) against the objects in the bin, pooled over
     the row's attempts, with a bootstrap interval over piles; and the relative change that slope
-    makes from 1 object to 20, (t(20) - t(1)) / t(1) (the paper: +20 %)."""
+    makes from 1 object to 20, (t(20) - t(1)) / t(1) (the paper: +20 %). ``field`` fits another
+    per-attempt figure the same way, e.g. ``"viewpoints"``: the paper's reason for the rise, that MVP
+    looks longer at a more cluttered bin (Sec. VI)."""
     by_pile: dict[int, list[tuple[float, float]]] = {}
     for r in records:
         if is_grasp_attempt(r):
-            by_pile.setdefault(int(r["pile"]), []).append((float(r["objects_in_bin"]), float(r["sim_time_s"])))
+            by_pile.setdefault(int(r["pile"]), []).append((float(r["objects_in_bin"]), float(r[field])))
     piles = [np.array(v) for _, v in sorted(by_pile.items())]
     nan = Estimate(float("nan"), float("nan"), float("nan"), len(piles), level)
     if not piles:

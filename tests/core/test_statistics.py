@@ -68,6 +68,10 @@ def test_time_slope_recovers_a_line():
     assert slope.value == pytest.approx(0.1) and slope.low == pytest.approx(0.1) and slope.high == pytest.approx(0.1)
     assert change.value == pytest.approx(19 * 0.1 / 2.1)
     assert slope.piles == 3
+    for r in records:
+        r["viewpoints"] = 30 + 2 * r["objects_in_bin"]
+    _, views = time_slope(records, samples=500, field="viewpoints")
+    assert views.value == pytest.approx(19 * 2 / 32)
 
 
 def test_paired_interval_covers_a_known_difference_on_synthetic_piles():
