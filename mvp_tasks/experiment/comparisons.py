@@ -15,13 +15,12 @@ from mvp_tasks.experiment.report import Run, write_csv
 from mvp_tasks.experiment.rows import GRID_MAP, RowKey
 from mvp_tasks.experiment.statistics import (
     cleared_counts,
-    paired_difference,
+    paired_metric,
     paired_ratio_difference,
     paired_slope,
     per_pile_rates,
     pile_counts,
     pile_picks_per_hour,
-    pile_totals,
     time_slope,
 )
 
@@ -55,11 +54,9 @@ def comparison_rows(runs: list[Run]) -> list[dict]:
         if row not in by_key or baseline not in by_key:
             continue
         a, b = by_key[row], by_key[baseline]
-        d = paired_difference(a.records, b.records)
+        d, v, t, m = (paired_metric(a.records, b.records, metric)
+                      for metric in ("success", "viewpoints", "time", "mpph"))
         c = paired_ratio_difference(cleared_counts(a.records, a.piles), cleared_counts(b.records, b.piles))
-        v, t = (paired_ratio_difference(pile_totals(a.records, f), pile_totals(b.records, f))
-                for f in ("viewpoints", "sim_time_s"))
-        m = paired_ratio_difference(pile_picks_per_hour(a.records), pile_picks_per_hour(b.records))
         rows.append({"row": a.label, "against": b.label, "piles": d.piles, "difference_pct": 100 * d.value,
                      "ci95_low_pct": 100 * d.low, "ci95_high_pct": 100 * d.high, "cleared_piles": c.piles,
                      "cleared_difference_pct": 100 * c.value, "cleared_ci95_low_pct": 100 * c.low,
@@ -92,8 +89,7 @@ def gamma_rows(runs: list[Run]) -> tuple[list[dict], dict]:
     base = by_gamma[0.0]
     rows = []
     for gamma, run in sorted(by_gamma.items()):
-        d = paired_difference(run.records, base.records)
-        m = paired_ratio_difference(pile_picks_per_hour(run.records), pile_picks_per_hour(base.records))
+        d, m = (paired_metric(run.records, base.records, metric) for metric in ("success", "mpph"))
         rows.append({"gamma": gamma, "piles": d.piles, "success_difference_pct": 100 * d.value,
                      "success_ci95_low_pct": 100 * d.low, "success_ci95_high_pct": 100 * d.high,
                      "mpph_difference": m.value, "mpph_ci95_low": m.low, "mpph_ci95_high": m.high})

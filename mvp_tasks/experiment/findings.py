@@ -15,14 +15,7 @@ from dataclasses import dataclass
 
 from mvp_tasks.experiment.paper import PAPER_TABLE_II
 from mvp_tasks.experiment.rows import RowKey
-from mvp_tasks.experiment.statistics import (
-    Estimate,
-    paired_difference,
-    paired_ratio_difference,
-    pile_picks_per_hour,
-    pile_totals,
-    time_slope,
-)
+from mvp_tasks.experiment.statistics import Estimate, paired_metric, time_slope
 
 #: What a finding compares: the paper's Table II column and how our records give it.
 METRICS = {"success": ("success_pct", "points"), "mpph": ("mpph", "MPPH"), "viewpoints": ("viewpoints", "viewpoints"),
@@ -90,14 +83,9 @@ def measure(finding: Finding, rows: dict[RowKey, list[dict]]) -> Estimate | None
         return Estimate(100 * change.value, 100 * change.low, 100 * change.high, change.piles)
     if finding.row not in rows or finding.against not in rows:
         return None
-    a, b = rows[finding.row], rows[finding.against]
-    if finding.metric == "success":
-        d = paired_difference(a, b)
-        return Estimate(100 * d.value, 100 * d.low, 100 * d.high, d.piles)
-    if finding.metric == "mpph":
-        return paired_ratio_difference(pile_picks_per_hour(a), pile_picks_per_hour(b))
-    field = {"viewpoints": "viewpoints", "time": "sim_time_s"}[finding.metric]
-    return paired_ratio_difference(pile_totals(a, field), pile_totals(b, field))
+    d = paired_metric(rows[finding.row], rows[finding.against], finding.metric)
+    scale = 100 if finding.metric == "success" else 1
+    return Estimate(scale * d.value, scale * d.low, scale * d.high, d.piles)
 
 
 def finding_rows(rows: dict[RowKey, list[dict]]) -> list[dict]:

@@ -136,6 +136,24 @@ def pile_picks_per_hour(records: list[dict]) -> dict[int, tuple[int, float]]:
     return {pile: (counts[pile][0], total / 3600) for pile, (total, _) in pile_totals(records, "sim_time_s").items()}
 
 
+#: The per-attempt field a paired metric totals per pile (success and MPPH have their own rules).
+_TOTALLED = {"viewpoints": "viewpoints", "time": "sim_time_s"}
+
+
+def paired_metric(records_a: list[dict], records_b: list[dict], metric: str) -> Estimate:
+    """Row a minus row b on the piles both ran, with a paired pile-bootstrap interval: ``"success"``
+    per attempt (a fraction), ``"mpph"`` (picks per hour of pick time), ``"viewpoints"`` (mean per
+    attempt) or ``"time"`` (mean time per pick, s), each pooled over the shared piles."""
+    if metric == "success":
+        return paired_difference(records_a, records_b)
+    if metric == "mpph":
+        return paired_ratio_difference(pile_picks_per_hour(records_a), pile_picks_per_hour(records_b))
+    if metric not in _TOTALLED:
+        raise ValueError(f"metric={metric!r}: expected one of 'success', 'mpph', {', '.join(map(repr, _TOTALLED))}")
+    field = _TOTALLED[metric]
+    return paired_ratio_difference(pile_totals(records_a, field), pile_totals(records_b, field))
+
+
 def paired_slope(rows: dict[float, dict[int, tuple[float, float]]], samples: int = BOOTSTRAP_SAMPLES,
                  seed: int = BOOTSTRAP_SEED, level: float = 0.95) -> Estimate:
     """Least-squares slope of a pooled ratio (sum k / sum n per row; (k, n) per pile) against the

@@ -127,3 +127,13 @@ def test_paired_slope_recovers_a_line_over_rows_on_the_same_piles():
     e = paired_slope(noisy, samples=2000)
     assert e.value == pytest.approx(-0.15) and e.low == pytest.approx(-0.3) and e.high == pytest.approx(0.0)
     assert math.isnan(paired_slope({0.0: rows[0.0]}).value)
+
+
+def test_paired_metric_names_what_it_can_pair():
+    from mvp_tasks.experiment.statistics import paired_metric
+
+    a, b = _records({0: (2, 0), 1: (1, 1)}), _records({0: (1, 1), 1: (1, 1)})
+    assert paired_metric(a, b, "success").value == pytest.approx(0.25)
+    assert paired_metric(a, b, "viewpoints").value == 0.0
+    with pytest.raises(ValueError, match="metric='views'"):
+        paired_metric(a, b, "views")
