@@ -169,6 +169,21 @@ def test_a_rule_that_already_gives_is_not_given_twice():
     assert len(labels(ExecutionRule(surface_clearance_m=-0.03))) > len(plain)
 
 
+def test_the_labels_open_the_fingers_as_far_as_the_rule_does():
+    """The widest labelled grasp follows ``ExecutionRule.max_opening_m`` (the arm's), less the
+    fingers' clearance a side: one opening for the labels and the pick loop."""
+    box = [(_box((0.03, 0.046, 0.04)), _pose(0.0, 0.0, 0.02, 0.3))]  # 3 cm across, 4.6 cm along
+    parts, poses = [o[0] for o in box], np.array([o[1] for o in box])
+
+    def widths(rule):
+        return label_pile(parts, poses, np.random.default_rng(0), LabelConfig(), BIN, rule=rule).width_m
+
+    wide, narrow = widths(ExecutionRule()), widths(ExecutionRule(max_opening_m=0.05))
+    assert wide.max() > 0.045  # along the box: within 8 cm less 4 mm a side
+    assert narrow.max() <= 0.05 - 2 * LabelConfig().finger_clearance_m  # not within 5 cm less 4 mm a side
+    assert np.any(narrow < 0.035)  # the 3 cm grasps stay
+
+
 def test_object_lying_on_top_blocks_the_grasps_under_it():
     box = (_box((0.05, 0.12, 0.04)), _pose(0.0, 0.0, 0.02))
     plate = (_box((0.12, 0.03, 0.01)), _pose(0.0, 0.0, 0.045))  # across the box's middle

@@ -60,9 +60,10 @@ from mvp_tasks.perception.train.solids import (
 
 @dataclass(frozen=True)
 class LabelConfig:
-    """Gripper and label parameters (SI units). Defaults: a Franka Panda hand, mu = 0.5."""
+    """Gripper and label parameters (SI units). Defaults: a Franka Panda hand, mu = 0.5. The fingers'
+    widest opening is the execution rule's (``ExecutionRule.max_opening_m``): a contact pair is
+    labelled up to that opening less ``finger_clearance_m`` a side."""
 
-    max_opening_m: float = 0.08
     finger_clearance_m: float = 0.004
     jaw_length_m: float = 0.02
     surface_give_m: float = 0.01
@@ -78,7 +79,7 @@ class LabelConfig:
     dedup_angle_deg: float = 15.0
 
     def __post_init__(self) -> None:
-        for name in ("max_opening_m", "jaw_length_m", "friction_coefficient", "sample_spacing_m",
+        for name in ("jaw_length_m", "friction_coefficient", "sample_spacing_m",
                      "height_map_cell_m", "clearance_cell_m",
                      "dedup_cell_m", "dedup_angle_deg"):
             if not getattr(self, name) > 0:
@@ -101,10 +102,9 @@ class LabelConfig:
     def friction_cone_rad(self) -> float:
         return float(np.arctan(self.friction_coefficient))
 
-    @property
-    def max_width_m(self) -> float:
-        """The widest contact distance the open fingers clear."""
-        return self.max_opening_m - 2 * self.finger_clearance_m
+    def max_width_m(self, rule: ExecutionRule) -> float:
+        """The widest contact distance the fingers clear, opened as far as ``rule`` lets them."""
+        return rule.max_opening_m - 2 * self.finger_clearance_m
 
 
 @dataclass(frozen=True)
@@ -161,8 +161,9 @@ def sample_surface(solid: Solid, rng: np.random.Generator, config: LabelConfig
 # ----------------------------------------------------------------------------- labels
 
 
-def _antipodal_pairs(solid: Solid, rng: np.random.Generator, config: LabelConfig) -> dict:
-    """Candidate contact pairs on one solid that pass the antipodal, width and tilt tests."""
+def _antipodal_pairs(solid: Solid, rng: np.random.Generator, config: LabelConfig, max_width_m: float) -> dict:
+    """Candidate contact pairs on one solid that pass the antipodal, width (at most ``max_width_m``)
+    and tilt tests."""
     tilt = np.deg2rad(config.max_axis_tilt_deg)
     cone = config.friction_cone_rad
     points, normals = sample_surface(solid, rng, config)
@@ -177,7 +178,7 @@ def _antipodal_pairs(solid: Solid, rng: np.random.Generator, config: LabelConfig
     angle2 = np.arccos(np.clip(np.einsum("ij,ij->i", n2, axis), -1, 1))
     width = np.linalg.norm((c2 - c1)[:, :2], axis=1)
     ok = ((angle1 <= cone) & (angle2 <= cone) & (np.abs(axis[:, 2]) <= np.sin(tilt))
-          & (width >= config.min_width_m) & (width <= config.max_width_m))
+          & (width >= config.min_width_m) & (width <= max_width_m))
     return {"c1": c1[ok], "c2": c2[ok], "score": np.maximum(angle1, angle2)[ok], "width": width[ok]}
 
 
@@ -217,7 +218,7 @@ def label_pile(parts: Sequence[Sequence[trimesh.Trimesh]], poses: np.ndarray, rn
     hmap = scene_height_map(solids, bin_spec, config.height_map_cell_m)
     found = []
     for k, solid in enumerate(solids):
-        pair = _antipodal_pairs(solid, rng, config)
+        pair = _antipodal_pairs(solid, rng, config, config.max_width_m(rule))
         found.append({**pair, "object": np.full(len(pair["width"]), k, np.int64)})
     cat = {key: np.concatenate([f[key] for f in found]) if found else np.zeros(0) for key in
            ("c1", "c2", "score", "width", "object")}
