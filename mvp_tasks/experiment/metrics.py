@@ -126,21 +126,27 @@ EDGE_XY_M = 0.145
 #: A reach step whose vertical part is this share of its length (+-0.03) descends at the cap
 #: (``controller.min_descent_share``, 0.3 by default).
 CAPPED_DESCENT_SHARE = 0.3
+#: A camera position below this height (m) is in the shipped detector's weakest band on its card
+#: (0.20-0.25 m).
+LOW_VIEW_Z_M = 0.25
 
 
 def reach_statistics(records: list[dict], edge_xy_m: float = EDGE_XY_M,
-                     capped_share: float = CAPPED_DESCENT_SHARE) -> dict:
+                     capped_share: float = CAPPED_DESCENT_SHARE, low_z_m: float = LOW_VIEW_Z_M) -> dict:
     """How the camera moved, over every reach's recorded trajectory: the share of its positions on
-    the workspace's edge (``edge_share``) and of its moving steps that descend at the cap
-    (``capped_share``: the vertical part within 0.03 of ``capped_share`` of the step's length)."""
-    on_edge = positions = capped = moving = 0
+    the workspace's edge (``edge_share``) and below ``low_z_m`` (``low_share``), and of its moving
+    steps that descend at the cap (``capped_share``: the vertical part within 0.03 of
+    ``capped_share`` of the step's length)."""
+    on_edge = low = positions = capped = moving = 0
     for r in records:
         path = np.asarray(r.get("trajectory") or [], dtype=float).reshape(-1, 3)
         on_edge += int(np.sum(np.any(np.abs(path[:, :2]) >= edge_xy_m, axis=1)))
+        low += int(np.sum(path[:, 2] < low_z_m))
         positions += len(path)
         steps = np.diff(path, axis=0)
         length = np.linalg.norm(steps, axis=1)
         share = np.abs(steps[length > 1e-4, 2]) / length[length > 1e-4]
         capped += int(np.sum(np.abs(share - capped_share) <= 0.03))
         moving += len(share)
-    return {"edge_share": _rate(on_edge, positions), "capped_share": _rate(capped, moving)}
+    return {"edge_share": _rate(on_edge, positions), "low_share": _rate(low, positions),
+            "capped_share": _rate(capped, moving)}

@@ -15,6 +15,7 @@ from mvp_tasks.experiment.metrics import (
     ATTEMPT_REASONS,
     CAPPED_DESCENT_SHARE,
     EDGE_XY_M,
+    LOW_VIEW_Z_M,
     NEAR_WALL_M,
     diagnose,
     reach_statistics,
@@ -438,13 +439,15 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
         lines.append(f"| {r['configuration']} | " + " | ".join(f"{o} | {t}" for o, t in zip(ours, theirs)) + " |")
     lines += ["", f"**How the camera moved**: mean viewpoints per attempt, the share of camera positions within "
               f"{100 * (0.15 - EDGE_XY_M):.1f} cm of the workspace's edge (|x| or |y| >= {100 * EDGE_XY_M:.1f} cm) "
+              f"and below {100 * LOW_VIEW_Z_M:.0f} cm (the shipped detector's weakest height band on its card), "
               f"and of reach steps descending at the cap (vertical share {CAPPED_DESCENT_SHARE:g}):", "",
-              "| Configuration | Viewpoints | Paper | On the edge (%) | Capped descent (%) |", "|---|---:|---:|---:|---:|"]
+              "| Configuration | Viewpoints | Paper | On the edge (%) | Below "
+              f"{100 * LOW_VIEW_Z_M:.0f} cm (%) | Capped descent (%) |", "|---|---:|---:|---:|---:|---:|"]
     for run, r in zip(runs, rows):
         paper, moved = PAPER_TABLE_II.get(run.key), reach_statistics(run.records)
         lines.append(f"| {r['configuration']} | {r['mean_viewpoints']:.1f} | "
                      f"{'-' if paper is None else f'{paper.viewpoints:.0f}'} | {_fmt(100 * moved['edge_share'])} | "
-                     f"{_fmt(100 * moved['capped_share'])} |")
+                     f"{_fmt(100 * moved['low_share'])} | {_fmt(100 * moved['capped_share'])} |")
     lines += ["", "**Why attempts ended** (% of attempts; collision rates of executed grasps by the distance from "
               f"the grasp centre to the nearest inner wall, {NEAR_WALL_M * 100:.0f} cm apart; valid: the grasp "
               "matches a ground-truth grasp of the pile, judged with `experiment.judge_grasps=true`; executable: the "

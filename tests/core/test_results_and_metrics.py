@@ -74,3 +74,14 @@ def test_write_json_atomic(tmp_path):
     write_json_atomic(tmp_path / "s.json", {"a": 2})
     assert json.loads((tmp_path / "s.json").read_text()) == {"a": 2}
     assert list(tmp_path.iterdir()) == [tmp_path / "s.json"]
+
+
+def test_reach_statistics_count_edge_low_and_capped_positions():
+    from mvp_tasks.experiment.metrics import reach_statistics
+
+    path = [[0.0, 0.0, 0.50], [0.0, 0.07, 0.47],  # a step with vertical share 0.03 / 0.0763: not capped
+            [0.0, 0.1, 0.40], [0.0, 0.146, 0.24], [0.0, 0.146, 0.24]]  # vertical 0.16: not capped; none
+    capped = [[0.0, 0.0, 0.3], [0.0954, 0.0, 0.27]]  # vertical share 0.03 / 0.1 = 0.3
+    moved = reach_statistics([{"trajectory": path}, {"trajectory": capped}, {"trajectory": None}])
+    assert moved["edge_share"] == pytest.approx(2 / 7) and moved["low_share"] == pytest.approx(2 / 7)
+    assert moved["capped_share"] == pytest.approx(1 / 4)  # 4 moving steps, the still one left out
