@@ -69,7 +69,7 @@ def comparison_rows(runs: list[Run]) -> list[dict]:
 
 def _gamma_runs(runs: list[Run]) -> dict[float, Run]:
     """The paper's MVP rows (the detector, no push) by gamma."""
-    return {run.key.gamma: run for run in runs if run.key == RowKey.mvp(run.key.gamma or 0.0)}
+    return {run.key.gamma: run for run in runs if run.key.is_paper_mvp}
 
 
 def _paper_slope(field: str) -> float:

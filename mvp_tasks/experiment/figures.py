@@ -10,8 +10,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from mvp_tasks.experiment.metrics import wilson_interval  # noqa: E402
+from mvp_tasks.experiment.records import is_grasp_attempt  # noqa: E402
 from mvp_tasks.experiment.results import read_results  # noqa: E402
 from mvp_tasks.experiment.rows import RowKey  # noqa: E402
 
@@ -74,20 +76,59 @@ def plot_paths_comparison(runs, out_path: Path) -> Path:
     return out_path
 
 
+def time_by_objects(records: list[dict]) -> dict[int, np.ndarray]:
+    """Time per pick (simulated s) of the executed grasps, by the objects in the bin at their start;
+    reaches that executed nothing and pushes are not picks (``is_grasp_attempt``)."""
+    by_count: dict[int, list[float]] = {}
+    for r in records:
+        if is_grasp_attempt(r):
+            by_count.setdefault(int(r["objects_in_bin"]), []).append(float(r["sim_time_s"]))
+    return {count: np.array(times) for count, times in sorted(by_count.items())}
+
+
+def relative_time_curve(records: list[dict]) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """Fig. 6 as the paper draws it: per count of objects in the bin, the mean time per pick and its
+    standard deviation, both relative to the mean time with one object (Morrison et al. 2019,
+    Fig. 6); None without a pick from a bin of one object."""
+    by_count = time_by_objects(records)
+    if 1 not in by_count:
+        return None
+    one = float(np.mean(by_count[1]))
+    counts = np.array(list(by_count))
+    return (counts, np.array([np.mean(t) for t in by_count.values()]) / one,
+            np.array([np.std(t) for t in by_count.values()]) / one)
+
+
 def plot_time_vs_objects(runs, out_path: Path) -> Path:
-    """Fig. 6: mean time per pick against the number of objects left in the bin."""
-    fig, ax = plt.subplots(figsize=(8, 4))
+    """Fig. 6: left, as the paper draws it, the paper's MVP rows pooled (all gamma) and single view,
+    mean time per pick relative to one object with one standard deviation shaded; right, every
+    row's mean time per pick against the objects left in the bin."""
+    fig, (rel, ax) = plt.subplots(1, 2, figsize=(13, 4.2), gridspec_kw={"width_ratios": [1, 1.25]})
+    pooled = [("MVP, all gamma", [r for run in runs if run.key.is_paper_mvp for r in run.records])]
+    pooled += [(run.label, run.records) for run in runs if run.key == RowKey.single_view()]
+    for label, records in pooled:
+        curve = relative_time_curve(records)
+        if curve is None:
+            continue
+        counts, mean, std = curve
+        line, = rel.plot(counts, 100 * mean, marker="o", ms=3, label=label)
+        rel.fill_between(counts, 100 * (mean - std), 100 * (mean + std), color=line.get_color(), alpha=0.15)
+    rel.axhline(100, color="0.5", lw=0.8)
+    rel.set_xlabel("objects in the bin")
+    rel.set_ylabel("mean time per pick, % of one object's")
+    rel.set_title("as the paper's Fig. 6 (shaded: 1 std)", fontsize=9)
     ax.set_prop_cycle(color=plt.cm.tab20.colors)  # 13 Table II rows: tab10 would repeat colours
     for run in runs:
-        by_count: dict[int, list[float]] = {}
-        for r in run.records:
-            by_count.setdefault(int(r["objects_in_bin"]), []).append(float(r["sim_time_s"]))
-        counts = sorted(by_count)
-        ax.plot(counts, [np.mean(by_count[c]) for c in counts], marker="o", ms=3, label=run.label)
+        by_count = time_by_objects(run.records)
+        ax.plot(list(by_count), [np.mean(t) for t in by_count.values()], marker="o", ms=3, label=run.label)
     ax.set_xlabel("objects in the bin")
     ax.set_ylabel("mean time per pick (s)")
-    ax.invert_xaxis()
-    ax.grid(alpha=0.3)
+    ax.set_title("every row", fontsize=9)
+    for a in (rel, ax):
+        a.xaxis.set_major_locator(MaxNLocator(integer=True))
+        a.invert_xaxis()
+        a.grid(alpha=0.3)
+    rel.legend(fontsize=7, loc="upper left")
     ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     fig.tight_layout()
     fig.savefig(out_path, dpi=120)

@@ -76,7 +76,7 @@ def measure(finding: Finding, rows: dict[RowKey, list[dict]]) -> Estimate | None
     """Our figure for ``finding`` from each row's attempt records (success in points, the time rise
     in %), with its pile-bootstrap interval; None when a row it needs is missing."""
     if finding.metric == "time_rise":
-        mvp = [r for key, records in rows.items() if key == RowKey.mvp(key.gamma or 0.0) for r in records]
+        mvp = [r for key, records in rows.items() if key.is_paper_mvp for r in records]
         if not mvp:
             return None
         _, change = time_slope(mvp)

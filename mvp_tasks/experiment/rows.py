@@ -77,6 +77,11 @@ class RowKey:
         return cls("NoExplorationPolicy", perception=perception)
 
     @property
+    def is_paper_mvp(self) -> bool:
+        """One of the paper's MVP rows: MVP with the detector, without the push (any gamma)."""
+        return self == RowKey.mvp(self._gamma) if self.gamma is not None else False
+
+    @property
     def _gamma(self) -> float:
         return float("nan") if self.gamma is None else self.gamma
 

@@ -377,3 +377,23 @@ def test_what_reproduces_sets_the_papers_findings_beside_ours(tmp_path):
     assert (tmp_path / "reproduces.csv").read_text().startswith("claim,unit,paper,ours")
     (tmp_path / "alone").mkdir()
     assert "none of the rows" in write_findings([single], tmp_path / "alone").read_text()
+
+
+def test_fig6_counts_picks_only_and_is_relative_to_one_object():
+    from mvp_tasks.experiment.figures import relative_time_curve, time_by_objects
+
+    records = [{"objects_in_bin": 2, "sim_time_s": 9.0, "reason": "success"},
+               {"objects_in_bin": 2, "sim_time_s": 11.0, "reason": "missed"},
+               {"objects_in_bin": 1, "sim_time_s": 0.0, "reason": "no_grasp"},  # nothing executed: not a pick
+               {"objects_in_bin": 1, "sim_time_s": 5.0, "reason": "success"}]
+    assert {k: list(v) for k, v in time_by_objects(records).items()} == {1: [5.0], 2: [9.0, 11.0]}
+    counts, mean, std = relative_time_curve(records)
+    assert list(counts) == [1, 2] and mean == pytest.approx([1.0, 2.0]) and std == pytest.approx([0.0, 0.2])
+    assert relative_time_curve(records[:3]) is None  # no pick from a bin of one object
+
+
+def test_the_papers_mvp_rows_are_mvp_with_the_detector_and_no_push():
+    assert RowKey.mvp(0.0).is_paper_mvp and RowKey.mvp(0.7).is_paper_mvp
+    assert not RowKey.mvp(0.2, perception="oracle").is_paper_mvp
+    assert not RowKey.mvp(0.2, recovery="push").is_paper_mvp
+    assert not RowKey.single_view().is_paper_mvp and not RowKey("MVPPolicy").is_paper_mvp
