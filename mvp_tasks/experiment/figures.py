@@ -18,6 +18,8 @@ from mvp_tasks.experiment.results import read_results  # noqa: E402
 from mvp_tasks.experiment.rows import RowKey  # noqa: E402
 
 BIN_HALF_M = 0.15
+#: The camera heights (m) the paths' colours span: the reach's start and final height.
+PATH_HEIGHTS = plt.Normalize(0.2, 0.5)
 
 
 def _draw_bin(ax) -> None:
@@ -25,6 +27,8 @@ def _draw_bin(ax) -> None:
                                color="0.3", lw=1.5))
     ax.set_xlim(-0.2, 0.2)
     ax.set_ylim(-0.2, 0.2)
+    ax.set_xticks(np.linspace(-0.2, 0.2, 5))
+    ax.set_yticks(np.linspace(-0.2, 0.2, 5))
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
@@ -33,7 +37,7 @@ def _draw_bin(ax) -> None:
 def draw_paths(ax, records: list[dict], title: str, max_paths: int = 30) -> None:
     """Camera paths seen from above, coloured by height, with the executed grasps (Fig. 5 style)."""
     _draw_bin(ax)
-    norm = plt.Normalize(0.2, 0.5)
+    norm = PATH_HEIGHTS
     for record in records[:max_paths]:
         path = np.asarray(record.get("trajectory") or [], dtype=float)
         if len(path) == 0:
@@ -64,13 +68,16 @@ def plot_run(output_dir: Path) -> Path | None:
 
 
 def plot_paths_comparison(runs, out_path: Path) -> Path:
-    """Fig. 5: camera paths for MVP gamma = 0.1, gamma = 0.7 and the fixed spiral (what is present)."""
+    """Fig. 5: camera paths for MVP gamma = 0.1, gamma = 0.7 and the fixed spiral (what is present),
+    the first 12 attempts of each, coloured by the camera's height; grasps: o succeeded, x failed."""
     wanted = [RowKey.mvp(0.1), RowKey.mvp(0.7), RowKey.fixed(50), RowKey.fixed(25)]
     chosen = [r for w in wanted for r in runs if r.key == w][:3] or runs[:3]
-    fig, axes = plt.subplots(1, max(len(chosen), 1), figsize=(4.2 * max(len(chosen), 1), 4.4), squeeze=False)
+    fig, axes = plt.subplots(1, max(len(chosen), 1), figsize=(4.2 * max(len(chosen), 1) + 0.8, 4.4), squeeze=False,
+                             layout="constrained")
     for ax, run in zip(axes[0], chosen):
         draw_paths(ax, run.records, run.label, max_paths=12)
-    fig.tight_layout()
+    fig.colorbar(plt.cm.ScalarMappable(PATH_HEIGHTS, "viridis"), ax=list(axes[0]), label="camera height (m)",
+                 fraction=0.02, pad=0.02)
     fig.savefig(out_path, dpi=120)
     plt.close(fig)
     return out_path
