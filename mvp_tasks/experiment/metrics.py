@@ -86,7 +86,8 @@ def diagnose(records: list[dict]) -> dict:
     wall); ``aimed_at_floor``: the share of executed grasps with no object under the centre;
     ``grasp_valid``: the share of judged grasps that match a ground-truth grasp;
     ``valid_but_failed``: of those valid ones, the share that failed (execution failures of grasps
-    that were right); ``judged``: how many attempts were judged; ``executable_share``: the share
+    that were right); ``invalid_but_succeeded``: of the judged ones that match none, the share that
+    succeeded (where the judge and the outcome disagree the other way); ``judged``: how many attempts were judged; ``executable_share``: the share
     of attempts whose grasp the hand could execute cleanly (``executable``; the others were tried
     anyway, under the paper's protocol), and ``executable_success`` their success rate.
     """
@@ -101,6 +102,7 @@ def diagnose(records: list[dict]) -> dict:
     with_target = [r for r in executed if "target_object" in r]
     judged = [r for r in records if r.get("grasp_valid") is not None]
     valid = [r for r in judged if r["grasp_valid"]]
+    invalid = [r for r in judged if not r["grasp_valid"]]
     flagged = [r for r in records if r.get("executable") is not None]
     executable = [r for r in flagged if r["executable"]]
 
@@ -116,6 +118,7 @@ def diagnose(records: list[dict]) -> dict:
         "judged": len(judged),
         "grasp_valid": _rate(len(valid), len(judged)),
         "valid_but_failed": _rate(sum(not r["success"] for r in valid), len(valid)),
+        "invalid_but_succeeded": _rate(sum(bool(r["success"]) for r in invalid), len(invalid)),
         "executable_share": _rate(len(executable), len(flagged)),
         "executable_success": _rate(sum(bool(r["success"]) for r in executable), len(executable)),
     }

@@ -68,6 +68,9 @@ def test_diagnose_counts_reasons_walls_floor_and_validity():
     assert d["judged"] == 6
     assert d["grasp_valid"] == pytest.approx(4 / 6)
     assert d["valid_but_failed"] == pytest.approx(2 / 4)   # the collision at 8 cm and the drop
+    assert d["invalid_but_succeeded"] == 0.0   # the two judged invalid both failed
+    records.append(_record("success", 0.09, valid=False))
+    assert diagnose(records)["invalid_but_succeeded"] == pytest.approx(1 / 3)
 
 
 def test_diagnose_without_diagnostic_fields_reports_nan():
