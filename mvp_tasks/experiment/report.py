@@ -196,13 +196,15 @@ FATE_COLUMNS = ("configuration", "piles", "objects", "successes", "delivered", "
 def fate_rows(runs: list[Run]) -> list[dict]:
     """Per row, where the objects of its finished piles ended (``fates``): delivered, in the pick
     bin, out of both, and where those are (None for a row whose piles were recorded before fates
-    were: their piles hold only the two bins' counts), beside the successful attempts."""
+    were: their piles hold only the two bins' counts), beside the successful attempts. The fates
+    decide where an object is: one hanging on the robot over the pick bin is in the bin's count
+    (``objects_left``) but on the robot."""
     rows = []
     for run in runs:
         finished = {p["pile"] for p in run.piles}
         objects = sum(p["objects"] for p in run.piles)
         delivered = sum(p["fate_counts"]["delivered"] if "fate_counts" in p else p["picked"] for p in run.piles)
-        in_bin = sum(p["objects_left"] for p in run.piles)
+        in_bin = sum(p["fate_counts"]["in_bin"] if "fate_counts" in p else p["objects_left"] for p in run.piles)
         row = {"configuration": run.label, "piles": len(run.piles), "objects": objects,
                "successes": sum(bool(r["success"]) for r in run.records if r["pile"] in finished),
                "delivered": delivered, "in_bin": in_bin, "out_of_both": objects - delivered - in_bin}

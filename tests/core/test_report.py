@@ -239,6 +239,9 @@ def test_objects_cleared_counts_what_the_drop_bin_holds_once_piles_record_fates(
     run.piles[0]["fate_counts"] = counts | {"delivered": 1, "floor": 1}  # one knocked out
     (row,) = fate_rows([run])
     assert (row["delivered"], row["out_of_both"], row["floor"]) == (1, 1, 1)
+    run.piles[0].update(fate_counts=counts | {"delivered": 1, "on_robot": 1}, objects_left=1)  # over the bin
+    (row,) = fate_rows([run])
+    assert (row["in_bin"], row["out_of_both"], row["on_robot"]) == (0, 1, 1)
 
 
 def test_what_is_left_is_counted_by_how_it_lies_and_by_kind(tmp_path):
