@@ -228,12 +228,15 @@ def _fate_lines(runs: list[Run]) -> list[str]:
 
 def left_rows(runs: list[Run]) -> list[dict]:
     """Per row whose piles record what they left (``leftovers``): the objects left in the bin, how
-    many lie each way (``fates.Lie``), how many an executable candidate covered, and by kind."""
+    many lie each way (``fates.Lie``), how many an executable candidate covered, and by kind. An
+    object the pile recorded as left but whose fate is elsewhere (on the robot over the bin) is
+    not left in the bin."""
     rows = []
     for run in runs:
         if not run.piles or not all("left" in p for p in run.piles):
             continue
-        left = [o for p in run.piles for o in p["left"].values()]
+        left = [o for p in run.piles for name, o in p["left"].items()
+                if p.get("fates", {}).get(name, "in_bin") == "in_bin"]
         kinds: dict[str, int] = {}
         for o in left:
             kinds[o["kind"]] = kinds.get(o["kind"], 0) + 1

@@ -256,6 +256,8 @@ def test_what_is_left_is_counted_by_how_it_lies_and_by_kind(tmp_path):
     assert row["kinds"] == {"ring": 2, "bowl": 1}
     md, _ = write_table([old, new], tmp_path)
     assert "| Single viewpoint | 3 | 1 | 1 | 0 | 0 | 0 | 1 | 1 | ring 2, bowl 1 |" in md.read_text()
+    new.piles[1]["fates"] = {"c": "on_robot"}  # counted over the bin, but hanging on the fingers
+    assert left_rows([new])[0]["left"] == 2
 
 
 def test_attempts_and_deliveries_are_counted_by_material(tmp_path):
