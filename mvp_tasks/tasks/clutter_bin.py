@@ -252,19 +252,40 @@ class ClutterBinEnv(PileSettling, BaseEnv):
     def _object_by_entity_name(self) -> dict[str, int]:
         return {actor._objs[0].name: i for i, actor in enumerate(self.objects)}
 
-    def objects_on_robot(self) -> frozenset[int]:
-        """The indices of the objects a robot link touches now."""
+    def _object_contacts(self) -> tuple[set[int], dict[int, set]]:
+        """The objects a robot link touches, and what else each object touches (other objects by
+        index, anything else, the bins and the ground, as ``None``)."""
         if self._robot_link_names is None:
             self._robot_link_names = frozenset(link.entity.name for link in self.agent.robot._objs[0].get_links())
         objects = self._object_by_entity_name()
-        touching = set()
+        on_robot: set[int] = set()
+        others: dict[int, set] = {}
         for contact in self.scene.px.get_contacts():
             a, b = (body.entity.name for body in contact.bodies)
-            if a in self._robot_link_names and b in objects:
-                touching.add(objects[b])
-            elif b in self._robot_link_names and a in objects:
-                touching.add(objects[a])
-        return frozenset(touching)
+            for this, that in ((a, b), (b, a)):
+                if this not in objects:
+                    continue
+                if that in self._robot_link_names:
+                    on_robot.add(objects[this])
+                else:
+                    others.setdefault(objects[this], set()).add(objects.get(that))
+        return on_robot, others
+
+    def objects_on_robot(self) -> frozenset[int]:
+        """The indices of the objects a robot link touches now."""
+        return frozenset(self._object_contacts()[0])
+
+    def objects_carried_by_robot(self) -> frozenset[int]:
+        """The objects the robot alone holds up now: each touches a robot link, and nothing else but
+        other such objects (no bin, no ground, no object resting in the pile). An object the
+        fingers only brush as it lies in the pile is not among them."""
+        on_robot, others = self._object_contacts()
+        carried = {i for i in on_robot if None not in others.get(i, ())}
+        while True:  # an object leaning on one that rests in the pile rests there too
+            resting = {i for i in carried if others.get(i, set()) - carried}
+            if not resting:
+                return frozenset(carried)
+            carried -= resting
 
     def object_fates(self) -> dict[str, str]:
         """Where each object of the pile is now (``fates.Fate``), by name; objects removed while the

@@ -5,9 +5,11 @@ and computes, once per state of the pile, the antipodal grasps the hand can exec
 ``perception.train.labels.label_pile`` draws training labels from (the same rules: friction cone,
 opening, and the pick loop's own clearance test, ``datatypes.ExecutionRule``, with the pick
 loop's settings). The perfect-perception detector
-(``perception.oracle``) and the per-attempt judge of the pick loop both read it. The pile's
-state is its objects' poses: any object that moved more than ``move_tolerance_m`` (or turned
-noticeably) since the last computation makes the next query recompute.
+(``perception.oracle``) and the per-attempt judge of the pick loop both read it. The pile is
+the objects in play that the robot does not carry (``objects_carried_by_robot``: an object
+hanging on the fingers is no grasp of the pile, and it moves with every step of the hand). The
+pile's state is those objects' poses: any of them that moved more than ``move_tolerance_m``
+(or turned noticeably) since the last computation makes the next query recompute.
 """
 
 from __future__ import annotations
@@ -74,14 +76,16 @@ class SceneGroundTruth:
             raise RuntimeError("SceneGroundTruth has no env: pass env= or call attach(env)")
         poses = self._poses()
         seed = int(self._env._episode_seed[0])
+        carried = self._env.objects_carried_by_robot()
+        keep = np.array([i for i in np.flatnonzero(poses[:, 0] < _PARKED_X_M) if i not in carried], dtype=np.int64)
         state = self._state
-        if state is not None and state["pile_seed"] == seed and state["poses"].shape == poses.shape:
-            moved = np.linalg.norm(poses[:, :3] - state["poses"][:, :3], axis=1)
-            turned = 1.0 - np.abs(np.einsum("ij,ij->i", poses[:, 3:], state["poses"][:, 3:]))
+        if (state is not None and state["pile_seed"] == seed and state["poses"].shape == poses.shape
+                and np.array_equal(state["keep"], keep)):
+            moved = np.linalg.norm(poses[keep, :3] - state["poses"][keep, :3], axis=1)
+            turned = 1.0 - np.abs(np.einsum("ij,ij->i", poses[keep, 3:], state["poses"][keep, 3:]))
             if np.all(moved <= self.move_tolerance_m) and np.all(turned <= 1e-4):
                 return state
         self.recomputations += 1
-        keep = np.flatnonzero(poses[:, 0] < _PARKED_X_M)
         models = self._env.object_models
         solids = [make_solid(models[i].collision_parts, pose_matrix(poses[i])) for i in keep]
         self._state = {"pile_seed": seed, "poses": poses, "keep": keep, "solids": solids,

@@ -56,6 +56,24 @@ def test_an_object_on_a_wall_top_and_one_touching_the_robot(env):
     assert fates[names[0]] == "pick_bin_wall" and fates[names[1]] == "on_robot"
 
 
+def test_an_object_hanging_on_the_fingers_is_carried_and_not_part_of_the_pile(env):
+    """The ground truth leaves out what the robot alone holds up: its grasps are no grasps of the
+    pile, and it moves with every step of the hand (a recomputation a frame)."""
+    from mvp_tasks.tasks.ground_truth import SceneGroundTruth
+
+    env.reset(seed=3)
+    base = env.unwrapped
+    truth = SceneGroundTruth(env)
+    assert base.objects_carried_by_robot() == frozenset()
+    everyone = set(truth._current()["keep"])
+    finger = base.agent.robot.links_map["panda_leftfinger"].pose.p[0].cpu().numpy()
+    _place(base, 1, finger)  # in the air, inside the finger: only the robot touches it
+    base.step_physics(1)
+    assert base.objects_carried_by_robot() == frozenset({1}) and 1 in base.objects_on_robot()
+    assert set(truth._current()["keep"]) == everyone - {1}
+    assert 1 not in set(truth.grasps().object_index.tolist())
+
+
 def test_objects_removed_while_the_pile_settled_are_not_the_piles(env):
     env.reset(seed=3)
     base = env.unwrapped
