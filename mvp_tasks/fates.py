@@ -65,6 +65,36 @@ class BinFootprint:
         return inside_xy & (p[:, 2] > -0.005) & (p[:, 2] < self.wall_height_m + 0.1)
 
 
+def carried_objects(on_robot, touches: dict[int, set]) -> frozenset[int]:
+    """The objects the robot alone holds up. ``on_robot``: the objects a robot link touches;
+    ``touches[i]``: what else object i touches (other objects by index, ``None`` for anything
+    else: the bins, the ground). Objects that touch each other form groups; a group is carried
+    when one of its objects touches the robot and none touches anything but the robot and the
+    group (an object hanging on another that the fingers hold is carried too; one the fingers
+    brush as it lies in the pile is not)."""
+    on_robot = {int(i) for i in on_robot}
+    carried: set[int] = set()
+    seen: set[int] = set()
+    for start in on_robot:
+        if start in seen:
+            continue
+        group, frontier, grounded = set(), [start], False
+        while frontier:
+            i = frontier.pop()
+            if i in group:
+                continue
+            group.add(i)
+            for other in touches.get(i, ()):
+                if other is None:
+                    grounded = True
+                else:
+                    frontier.append(int(other))
+        seen |= group
+        if not grounded:
+            carried |= group
+    return frozenset(carried)
+
+
 def classify_fates(positions: np.ndarray, on_robot, pick_bin: BinFootprint, drop_bin: BinFootprint,
                    park_x_m: float, floor_z_m: float = 0.1) -> list[Fate]:
     """Each object's :class:`Fate` from its centre (``positions`` (N, 3)) and the indices of the

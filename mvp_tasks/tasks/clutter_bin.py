@@ -12,7 +12,7 @@ from mani_skill.utils.registration import register_env
 from mani_skill.utils.structs.pose import Pose
 from mani_skill.utils.structs.types import SceneConfig, SimConfig
 
-from mvp_tasks.fates import BinFootprint, Fate, classify_fates, classify_lie
+from mvp_tasks.fates import BinFootprint, Fate, carried_objects, classify_fates, classify_lie
 from mvp_tasks.objects.model import ObjectModel
 from mvp_tasks.objects.procedural import ProceduralObjectSet
 from mvp_tasks.perception.train.solids import pose_matrix
@@ -276,16 +276,10 @@ class ClutterBinEnv(PileSettling, BaseEnv):
         return frozenset(self._object_contacts()[0])
 
     def objects_carried_by_robot(self) -> frozenset[int]:
-        """The objects the robot alone holds up now: each touches a robot link, and nothing else but
-        other such objects (no bin, no ground, no object resting in the pile). An object the
+        """The objects the robot alone holds up now (``fates.carried_objects``): a group of objects
+        touching one another, one of them a robot link, none the bins or the ground. An object the
         fingers only brush as it lies in the pile is not among them."""
-        on_robot, others = self._object_contacts()
-        carried = {i for i in on_robot if None not in others.get(i, ())}
-        while True:  # an object leaning on one that rests in the pile rests there too
-            resting = {i for i in carried if others.get(i, set()) - carried}
-            if not resting:
-                return frozenset(carried)
-            carried -= resting
+        return carried_objects(*self._object_contacts())
 
     def object_fates(self) -> dict[str, str]:
         """Where each object of the pile is now (``fates.Fate``), by name; objects removed while the

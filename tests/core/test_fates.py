@@ -84,3 +84,16 @@ def test_an_objects_kind_is_its_name_without_slot_category_and_number():
     assert object_kind("obj02_household_cylinder_010") == "cylinder"
     assert object_kind("obj11_adversarial_holed_block_004") == "holed_block"
     assert object_kind("mesh_from_a_folder") == "mesh_from_a_folder"
+
+
+def test_carried_objects_are_held_up_by_the_robot_alone():
+    from mvp_tasks.fates import carried_objects
+
+    # 0 hangs on a finger and 1 hangs on 0; 2 touches a finger but rests on the floor; 3 touches a
+    # finger and leans on 4, which rests in the pile; 5 touches a finger and nothing else but 3
+    touches = {0: {1}, 1: {0}, 2: {None}, 3: {4, 5}, 4: {None, 3}, 5: {3}}
+    assert carried_objects({0, 2, 3, 5}, touches) == frozenset({0, 1})
+    assert carried_objects({1}, touches) == frozenset({0, 1})
+    assert carried_objects({3}, touches) == carried_objects({5}, touches) == frozenset()
+    assert carried_objects({7}, {}) == frozenset({7})  # touching the robot and nothing else
+    assert carried_objects(set(), touches) == frozenset()
