@@ -15,13 +15,13 @@ from mvp_tasks.experiment.report import Run, write_csv
 from mvp_tasks.experiment.rows import GRID_MAP, RowKey
 from mvp_tasks.experiment.statistics import (
     cleared_counts,
+    clutter_slope,
     paired_metric,
     paired_ratio_difference,
     paired_slope,
     per_pile_rates,
     pile_counts,
     pile_picks_per_hour,
-    time_slope,
 )
 
 #: The comparisons the paper makes (Morrison et al. 2019, Sec. VI): MVP against each baseline.
@@ -103,8 +103,8 @@ def slope_rows(runs: list[Run]) -> list[dict]:
     and the 1 -> 20 change of the viewpoints per attempt."""
     rows = []
     for run in runs:
-        slope, change = time_slope(run.records)
-        _, views = time_slope(run.records, field="viewpoints")
+        slope, change = clutter_slope(run.records)
+        _, views = clutter_slope(run.records, field="viewpoints")
         rows.append({"configuration": run.label, "piles": slope.piles, "slope_s_per_object": slope.value,
                      "slope_ci95_low": slope.low, "slope_ci95_high": slope.high,
                      "change_1_to_20_pct": 100 * change.value, "change_ci95_low_pct": 100 * change.low,

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 from mvp_tasks.experiment.paper import PAPER_TABLE_II
 from mvp_tasks.experiment.rows import RowKey
-from mvp_tasks.experiment.statistics import Estimate, paired_metric, time_slope
+from mvp_tasks.experiment.statistics import Estimate, clutter_slope, paired_metric
 
 #: What a finding compares: the paper's Table II column and how our records give it.
 METRICS = {"success": ("success_pct", "points"), "mpph": ("mpph", "MPPH"), "viewpoints": ("viewpoints", "viewpoints"),
@@ -79,7 +79,7 @@ def measure(finding: Finding, rows: dict[RowKey, list[dict]]) -> Estimate | None
         mvp = [r for key, records in rows.items() if key.is_paper_mvp for r in records]
         if not mvp:
             return None
-        _, change = time_slope(mvp)
+        _, change = clutter_slope(mvp)
         return Estimate(100 * change.value, 100 * change.low, 100 * change.high, change.piles)
     if finding.row not in rows or finding.against not in rows:
         return None

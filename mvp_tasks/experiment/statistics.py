@@ -177,13 +177,13 @@ def paired_slope(rows: dict[float, dict[int, tuple[float, float]]], samples: int
     return Estimate(value, *_interval(slope(_draws(len(common), samples, seed)), level), len(common), level)
 
 
-def time_slope(records: list[dict], samples: int = 2_000, seed: int = BOOTSTRAP_SEED,
-               level: float = 0.95, field: str = "sim_time_s") -> tuple[Estimate, Estimate]:
-    """Fig. 6: least-squares slope of time per pick (s) against the objects in the bin, pooled over
-    the row's attempts, with a bootstrap interval over piles; and the relative change that slope
-    makes from 1 object to 20, (t(20) - t(1)) / t(1) (the paper: +20 %). ``field`` fits another
-    per-attempt figure the same way, e.g. ``"viewpoints"``: the paper's reason for the rise, that MVP
-    looks longer at a more cluttered bin (Sec. VI)."""
+def clutter_slope(records: list[dict], samples: int = 2_000, seed: int = BOOTSTRAP_SEED,
+                  level: float = 0.95, field: str = "sim_time_s") -> tuple[Estimate, Estimate]:
+    """Fig. 6: least-squares slope of a per-attempt ``field`` against the objects in the bin, pooled
+    over the row's grasp attempts, with a bootstrap interval over piles; and the relative change that
+    slope makes from 1 object to 20, (f(20) - f(1)) / f(1). The default field is time per pick (s;
+    the paper: +20 %); ``"viewpoints"`` measures the paper's reason for that rise, that MVP looks
+    longer at a more cluttered bin (Sec. VI)."""
     by_pile: dict[int, list[tuple[float, float]]] = {}
     for r in records:
         if is_grasp_attempt(r):

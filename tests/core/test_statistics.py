@@ -6,6 +6,7 @@ import pytest
 
 from mvp_tasks.experiment.statistics import (
     cleared_counts,
+    clutter_slope,
     paired_difference,
     paired_ratio_difference,
     paired_slope,
@@ -14,7 +15,6 @@ from mvp_tasks.experiment.statistics import (
     pile_picks_per_hour,
     pile_totals,
     success_rate,
-    time_slope,
 )
 
 
@@ -62,15 +62,15 @@ def test_paired_difference_uses_the_shared_piles_only():
     assert paired_difference(a, _records({9: (1, 1)})).piles == 0
 
 
-def test_time_slope_recovers_a_line():
+def test_clutter_slope_recovers_a_line_in_any_field():
     records = _records({0: (6, 2), 1: (4, 4), 2: (7, 0)}, time=lambda n: 2.0 + 0.1 * n)
-    slope, change = time_slope(records, samples=500)
+    slope, change = clutter_slope(records, samples=500)
     assert slope.value == pytest.approx(0.1) and slope.low == pytest.approx(0.1) and slope.high == pytest.approx(0.1)
     assert change.value == pytest.approx(19 * 0.1 / 2.1)
     assert slope.piles == 3
     for r in records:
         r["viewpoints"] = 30 + 2 * r["objects_in_bin"]
-    _, views = time_slope(records, samples=500, field="viewpoints")
+    _, views = clutter_slope(records, samples=500, field="viewpoints")
     assert views.value == pytest.approx(19 * 2 / 32)
 
 
