@@ -64,6 +64,24 @@ def test_box_on_the_floor_is_grasped_across_its_short_side(yaw_deg):
     np.testing.assert_allclose(grasps.jaw_length_m, 0.02)
 
 
+def test_a_lying_cylinder_is_grasped_where_the_fingertips_reach_not_at_its_equator():
+    """A 5 cm cylinder lying along y: its most antipodal pairs are at its equator, 2.5 cm up, but
+    the fingertips reach only to 3.05 cm (the TCP 1 cm below the 5 cm top, the tips 9.5 mm below
+    it), so the labels are the pairs above that, narrower than the diameter (their normals within
+    the friction cone: up to 2.5 sin(atan 0.5) = 1.12 cm above the axis), found by the horizontal
+    ray (along the normal, every ray through the axis crosses the equator)."""
+    radius, lying = 0.025, [np.cos(np.pi / 4), np.sin(np.pi / 4), 0.0, 0.0]  # 90 deg about x
+    cylinder = [trimesh.creation.cylinder(radius=radius, height=0.07, sections=64)]
+    labels = _label([(cylinder, [0.0, 0.0, radius, *lying])])
+    grasps = labels.take(np.flatnonzero(_axial_deg(labels.angle_rad, 0.0) < 5.0))  # across it, not end to end
+    assert len(grasps) >= 5
+    contact_z = grasps.contacts_m[:, :, 2]
+    assert np.all(contact_z >= grasps.fingertip_z_m[:, None])
+    assert np.all(contact_z.min(axis=1) > radius + 0.005)  # none at the equator
+    assert np.all(grasps.width_m < 2 * radius - 0.001)
+    assert np.all(contact_z <= radius + radius * np.sin(np.arctan(0.5)) + 1e-3)
+
+
 def test_box_too_wide_both_ways_gives_no_grasp():
     assert len(_label([(_box((0.09, 0.10, 0.04)), _pose(0.0, 0.0, 0.02, 0.3))])) == 0
 

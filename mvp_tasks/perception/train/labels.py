@@ -7,10 +7,11 @@ casts and height maps through the parts' half-space form ``n . p <= d``. The alg
 
 1. sample surface points (area-weighted, seeded) with outward normals; keep those on the
    union's boundary whose normal is within ``max_axis_tilt + friction cone`` of horizontal;
-2. cast a ray from each point into the object along -normal; where it first leaves the
-   union is the opposite contact. The pair is antipodal when both normals lie within the
-   friction cone (``atan(mu)``) of the contact axis; the axis must be within
-   ``max_axis_tilt_deg`` of horizontal and the opening ``width + 2 clearance`` must fit;
+2. cast two rays from each point into the object, along -normal and horizontally (the
+   fingers' closing direction, -normal projected); where each first leaves the union is an
+   opposite contact. A pair is antipodal when both normals lie within the friction cone
+   (``atan(mu)``) of the contact axis; the axis must be within ``max_axis_tilt_deg`` of
+   horizontal and the opening ``width + 2 clearance`` must fit;
 3. the grasp must be one the hand can execute, decided as the pick loop decides it
    (:func:`mvp_tasks.arm.clearance.grasp_heights`, one :class:`~mvp_tasks.datatypes.ExecutionRule`):
    the Panda hand's footprint (:data:`~mvp_tasks.arm.clearance.PANDA_HAND_FILE`), asked to the
@@ -19,7 +20,8 @@ casts and height maps through the parts' half-space form ``n . p <= d``. The alg
    averaged over each ``clearance_cell_m`` cell) and must still reach ``min_grip_depth_m`` below
    that top (or the floor); the hand may press ``surface_give_m`` into the surface, or as far as
    the rule lets it if that is further (objects yield to it, walls and floor do not); nothing
-   else may lie over the grasp centre;
+   else may lie over the grasp centre; and the fingertips, at that height, must reach down to
+   both contacts (the fingers close on the pair, not above it);
 4. near-duplicates (same object, same ``dedup_cell_m`` cell, same ``dedup_angle_deg`` bin)
    keep the most antipodal pair.
 
@@ -163,17 +165,24 @@ def sample_surface(solid: Solid, rng: np.random.Generator, config: LabelConfig
 
 def _antipodal_pairs(solid: Solid, rng: np.random.Generator, config: LabelConfig, max_width_m: float) -> dict:
     """Candidate contact pairs on one solid that pass the antipodal, width (at most ``max_width_m``)
-    and tilt tests."""
+    and tilt tests. From each sampled point two rays go into the solid: along the inward normal,
+    and horizontally, the way a top-down hand's fingers close (the pair at one height, which a
+    curved side offers above its widest line, where the fingertips may reach it)."""
     tilt = np.deg2rad(config.max_axis_tilt_deg)
     cone = config.friction_cone_rad
     points, normals = sample_surface(solid, rng, config)
-    keep = np.abs(normals[:, 2]) <= np.sin(min(tilt + cone, np.pi / 2))
-    points, normals = points[keep], normals[keep]
-    t, exit_normal = ray_exit(solid, points, -normals)
+    # only rays that can pass: along the normal the axis is the normal, so it must be within the
+    # tilt; across, the normal must be within the cone of the horizontal (and differ from it)
+    nz = np.abs(normals[:, 2])
+    along, tilted = nz <= np.sin(tilt) + 1e-9, (nz > 1e-6) & (nz <= np.sin(cone) + 1e-9)
+    across = np.c_[-normals[tilted, :2], np.zeros(tilted.sum())]
+    across /= np.linalg.norm(across, axis=1, keepdims=True)
+    points, normals, directions = (np.r_[points[along], points[tilted]], np.r_[normals[along], normals[tilted]],
+                                   np.r_[-normals[along], across])
+    t, exit_normal = ray_exit(solid, points, directions)
     hit = np.isfinite(t)
-    c1, n1, t, n2 = points[hit], normals[hit], t[hit], exit_normal[hit]
-    c2 = c1 - t[:, None] * n1
-    axis = (c2 - c1) / np.maximum(t, 1e-12)[:, None]
+    c1, n1, t, n2, axis = points[hit], normals[hit], t[hit], exit_normal[hit], directions[hit]
+    c2 = c1 + t[:, None] * axis
     angle1 = np.arccos(np.clip(np.einsum("ij,ij->i", -n1, axis), -1, 1))
     angle2 = np.arccos(np.clip(np.einsum("ij,ij->i", n2, axis), -1, 1))
     width = np.linalg.norm((c2 - c1)[:, :2], axis=1)
@@ -229,6 +238,9 @@ def label_pile(parts: Sequence[Sequence[trimesh.Trimesh]], poses: np.ndarray, rn
     angle = np.mod(np.arctan2(d[:, 1], d[:, 0]), np.pi)
     i, j = hmap.cells(centre[:, :2])
     cand = np.flatnonzero(hmap.owner[i, j] == obj)  # nothing else lies over the grasp centre
+    # the fingertips go no lower than asked (a raise only lifts them): pairs below that they never reach
+    deepest_tip = hmap.top[i[cand], j[cand]] - rule.grasp_depth_m + hand.fingertip_dz
+    cand = cand[np.minimum(c1[cand, 2], c2[cand, 2]) >= deepest_tip - 1e-9]
     field = _height_field(hmap, bin_spec, config.clearance_cell_m)
     rule = replace(rule, surface_clearance_m=min(rule.surface_clearance_m, -config.surface_give_m))
     # every 8th footprint sample first: a grasp it already rules out, the whole hand rules out
@@ -236,6 +248,11 @@ def label_pile(parts: Sequence[Sequence[trimesh.Trimesh]], poses: np.ndarray, rn
         heights = grasp_heights(shape, field, np.c_[centre[cand, :2], hmap.top[i[cand], j[cand]]], angle[cand],
                                 cat["width"][cand], rule)
         cand, fingertip = cand[heights.executable], heights.tcp_z_m[heights.executable] + hand.fingertip_dz
+    # the fingers close on the contacts only if they reach down to them, raised as they are (a pair
+    # below the fingertips, e.g. a lying cylinder's equator, is not what they squeeze); the clearance
+    # keeps the palm above them
+    reached = np.minimum(c1[cand, 2], c2[cand, 2]) >= fingertip
+    cand, fingertip = cand[reached], fingertip[reached]
     best = _best_per_bin(_bin_keys(obj[cand], centre[cand, :2], angle[cand], config), cat["score"][cand])
     keep = cand[best]
     i, j = hmap.cells(centre[keep, :2])
