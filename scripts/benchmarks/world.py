@@ -1,4 +1,5 @@
-"""World figures: pile reset, one depth frame, the D435's material losses, 0.1 s of physics with 20 objects."""
+"""World figures: pile reset, one depth frame, the D435's material losses, 0.1 s of physics with 20 objects,
+and the ground truth's grasps of a settled pile (what the judge and the oracle recompute when the pile moves)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,8 @@ import gymnasium as gym
 import numpy as np
 
 import mvp_tasks.tasks  # noqa: F401  (registers ClutterBin-v1)
+from mvp_tasks.perception.train.labels import label_pile
+from mvp_tasks.perception.train.solids import BinSpec
 from mvp_tasks.sensors.depth import D435Depth
 from mvp_tasks.sensors.materials import BLACK
 from mvp_tasks.tasks import read_wrist_frame
@@ -35,6 +38,10 @@ def run(repeats: int) -> dict:
     # physics on a freshly settled pile, with the robot's PD drives active (no rendering)
     env.reset(seed=next(seeds))
     physics_s = median_s(lambda: base.step_physics(10), max(repeats, 10), warmup=1)
+    parts, poses = [m.collision_parts for m in base.object_models], base.object_poses().astype(np.float64)
+    bin_spec = BinSpec(inner_m=base.BIN_INNER_M, wall_height_m=base.BIN_WALL_HEIGHT_M)
+    labels_s = median_s(lambda: label_pile(parts, poses, np.random.default_rng(0), bin_spec=bin_spec), repeats,
+                        warmup=1)
     env.close()
     return {
         **_material_losses(frame_repeats),
@@ -43,6 +50,7 @@ def run(repeats: int) -> dict:
         "depth_frame_with_d435_model_ms": frame_s * 1e3,
         "d435_sensor_model_ms": sensor_s * 1e3,
         "physics_0.1s_20_objects_ms (target <= 15)": physics_s * 1e3,
+        "ground_truth_grasps_20_object_pile_ms": labels_s * 1e3,
     }
 
 
