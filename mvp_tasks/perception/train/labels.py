@@ -5,11 +5,11 @@ parallel-jaw gripper approaches straight down (world -z, the camera axis). Each 
 union of convex parts (its ``collision_parts``, in world poses), which gives exact ray
 casts and height maps through the parts' half-space form ``n . p <= d``. The algorithm:
 
-1. sample surface points (area-weighted, seeded) with outward normals; keep those on the
-   union's boundary whose normal is within ``max_axis_tilt + friction cone`` of horizontal;
-2. cast two rays from each point into the object, along -normal and horizontally (the
-   fingers' closing direction, -normal projected); where each first leaves the union is an
-   opposite contact. A pair is antipodal when both normals lie within the friction cone
+1. sample surface points (area-weighted, seeded) with outward normals on the union's boundary;
+2. cast up to two rays from each point into the object: along -normal where the normal is
+   within ``max_axis_tilt_deg`` of horizontal, and horizontally (the fingers' closing
+   direction, -normal projected) where it is tilted, within the friction cone; where each
+   first leaves the union is an opposite contact. A pair is antipodal when both normals lie within the friction cone
    (``atan(mu)``) of the contact axis; the axis must be within ``max_axis_tilt_deg`` of
    horizontal and the opening ``width + 2 clearance`` must fit;
 3. the grasp must be one the hand can execute, decided as the pick loop decides it
