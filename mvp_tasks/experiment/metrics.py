@@ -86,10 +86,11 @@ def diagnose(records: list[dict]) -> dict:
     wall); ``aimed_at_floor``: the share of executed grasps with no object under the centre;
     ``grasp_valid``: the share of judged grasps that match a ground-truth grasp;
     ``valid_but_failed``: of those valid ones, the share that failed (execution failures of grasps
-    that were right); ``invalid_but_succeeded``: of the judged ones that match none, the share that
-    succeeded (where the judge and the outcome disagree the other way); ``judged``: how many attempts were judged; ``executable_share``: the share
-    of attempts whose grasp the hand could execute cleanly (``executable``; the others were tried
-    anyway, under the paper's protocol), and ``executable_success`` their success rate.
+    that were right); ``invalid_but_succeeded``: of the judged ones that match none, the share
+    that succeeded (where the judge and the outcome disagree the other way); ``judged``: how many
+    attempts were judged; ``executable_share``: the share of attempts whose grasp the hand could
+    execute cleanly (``executable``; the others were tried anyway, under the paper's protocol),
+    and ``executable_success`` their success rate.
     """
     records = [r for r in records if is_grasp_attempt(r)]
     n = len(records)

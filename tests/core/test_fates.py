@@ -10,6 +10,7 @@ from mvp_tasks.fates import (
     BinFootprint,
     Fate,
     Lie,
+    carried_objects,
     classify_fates,
     classify_lie,
     fate_changes,
@@ -87,8 +88,6 @@ def test_an_objects_kind_is_its_name_without_slot_category_and_number():
 
 
 def test_carried_objects_are_held_up_by_the_robot_alone():
-    from mvp_tasks.fates import carried_objects
-
     # 0 hangs on a finger and 1 hangs on 0; 2 touches a finger but rests on the floor; 3 touches a
     # finger and leans on 4, which rests in the pile; 5 touches a finger and nothing else but 3
     touches = {0: {1}, 1: {0}, 2: {None}, 3: {4, 5}, 4: {None, 3}, 5: {3}}
