@@ -237,26 +237,25 @@ def label_pile(parts: Sequence[Sequence[trimesh.Trimesh]], poses: np.ndarray, rn
     d = (c2 - c1)[:, :2]
     angle = np.mod(np.arctan2(d[:, 1], d[:, 0]), np.pi)
     i, j = hmap.cells(centre[:, :2])
+    top, lowest_contact = hmap.top[i, j], np.minimum(c1[:, 2], c2[:, 2])
     cand = np.flatnonzero(hmap.owner[i, j] == obj)  # nothing else lies over the grasp centre
     # the fingertips go no lower than asked (a raise only lifts them): pairs below that they never reach
-    deepest_tip = hmap.top[i[cand], j[cand]] - rule.grasp_depth_m + hand.fingertip_dz
-    cand = cand[np.minimum(c1[cand, 2], c2[cand, 2]) >= deepest_tip - 1e-9]
+    cand = cand[lowest_contact[cand] >= top[cand] - rule.grasp_depth_m + hand.fingertip_dz - 1e-9]
     field = _height_field(hmap, bin_spec, config.clearance_cell_m)
     rule = replace(rule, surface_clearance_m=min(rule.surface_clearance_m, -config.surface_give_m))
     # every 8th footprint sample first: a grasp it already rules out, the whole hand rules out
     for shape in (hand.subsample(8), hand):
-        heights = grasp_heights(shape, field, np.c_[centre[cand, :2], hmap.top[i[cand], j[cand]]], angle[cand],
+        heights = grasp_heights(shape, field, np.c_[centre[cand, :2], top[cand]], angle[cand],
                                 cat["width"][cand], rule)
         cand, fingertip = cand[heights.executable], heights.tcp_z_m[heights.executable] + hand.fingertip_dz
     # the fingers close on the contacts only if they reach down to them, raised as they are (a pair
     # below the fingertips, e.g. a lying cylinder's equator, is not what they squeeze); the clearance
     # keeps the palm above them
-    reached = np.minimum(c1[cand, 2], c2[cand, 2]) >= fingertip
+    reached = lowest_contact[cand] >= fingertip
     cand, fingertip = cand[reached], fingertip[reached]
     best = _best_per_bin(_bin_keys(obj[cand], centre[cand, :2], angle[cand], config), cat["score"][cand])
     keep = cand[best]
-    i, j = hmap.cells(centre[keep, :2])
-    return WorldGrasps(center_m=centre[keep], surface_z_m=hmap.top[i, j], angle_rad=angle[keep],
+    return WorldGrasps(center_m=centre[keep], surface_z_m=top[keep], angle_rad=angle[keep],
                        width_m=cat["width"][keep], jaw_length_m=np.full(len(keep), config.jaw_length_m),
                        fingertip_z_m=fingertip[best], object_index=obj[keep],
                        contacts_m=np.stack([c1[keep], c2[keep]], axis=1))
