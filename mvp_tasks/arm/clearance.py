@@ -225,7 +225,7 @@ def grasp_heights(hand: HandShape, field: HeightField, center_xyz: np.ndarray, a
     (``min_tcp_height_m``): a flat object is gripped as low as it goes. Each grasp is tried at its
     two equivalent yaws (a parallel gripper is symmetric, the hand and its camera are not) and with
     the fingers opened to its width plus ``width_margin_m``, then (when the fingers would come down
-    on the object) to ``max_opening_m``; of equal raises the first is kept. ``rule``: default
+    on something, and ``full_opening_fallback``) to ``max_opening_m``; of equal raises the first is kept. ``rule``: default
     ``ExecutionRule()``, the configs' defaults.
     """
     rule = ExecutionRule() if rule is None else rule
@@ -247,7 +247,7 @@ def grasp_heights(hand: HandShape, field: HeightField, center_xyz: np.ndarray, a
     everyone = np.arange(len(asked))
     raised, yaw = least_raise(opening, everyone)
     retry = np.flatnonzero((asked + raised > highest + 1e-9) & (opening != rule.max_opening_m))
-    if len(retry):
+    if len(retry) and rule.full_opening_fallback:
         wide = np.full(len(asked), rule.max_opening_m)
         raised_wide, yaw_wide = least_raise(wide, retry)
         better = raised_wide < raised[retry] - 1e-9

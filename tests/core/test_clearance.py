@@ -1,5 +1,6 @@
 """The hand's clearance over walls, floor and an observed surface, on hand-made shapes and height maps."""
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -164,6 +165,21 @@ def test_grasp_heights_decides_as_choose_executable_does_one_by_one():
         assert choice.tcp_xyz[2] + choice.raised_m == pytest.approx(decided.tcp_z_m[k], abs=1e-12)
 
 
+def test_the_full_opening_is_a_fallback_that_can_be_turned_off():
+    """A 1 cm ridge on a 4 cm block: opened to its width plus 2 cm the fingers come down on the
+    block; fully open they clear it (and, closing, would meet the block before the ridge)."""
+    heights = np.full((68, 68), np.nan)
+    heights[30:38, 30:38] = 0.03
+    hand, field = _hand(), _field(heights)
+    args = (np.array([[0.0, 0.0, 0.03]]), np.array([0.0]), np.array([0.01]))
+    wide = grasp_heights(hand, field, *args, _rule(0.005))
+    assert wide.executable[0] and wide.opening_m[0] == pytest.approx(0.08)
+    assert wide.tcp_z_m[0] == pytest.approx(0.015)  # the floor's clearance, 5 mm over the 1 cm asked
+    narrow = grasp_heights(hand, field, *args, replace(_rule(0.005), full_opening_fallback=False))
+    assert not narrow.executable[0] and narrow.opening_m[0] == pytest.approx(0.03)
+    assert narrow.tcp_z_m[0] == pytest.approx(0.03 + 0.01)  # the fingertips on the block's top
+
+
 def test_the_execution_rules_defaults_are_the_configs():
     """The labels use ``ExecutionRule()``; the pick loop, the configs: they must not drift apart."""
     from omegaconf import OmegaConf
@@ -172,7 +188,8 @@ def test_the_execution_rules_defaults_are_the_configs():
     arm, experiment = OmegaConf.load(root / "arm/panda.yaml"), OmegaConf.load(root / "experiment/default.yaml")
     assert ExecutionRule() == ExecutionRule(experiment.grasp_depth_m, experiment.min_grip_depth_m,
                                             arm.grasp_width_margin_m, arm.max_opening_m, arm.min_tcp_height_m,
-                                            arm.wall_clearance_m, arm.surface_parts, -arm.surface_give_m)
+                                            arm.wall_clearance_m, arm.surface_parts, -arm.surface_give_m,
+                                            arm.full_opening_fallback)
 
 
 def test_a_shape_round_trips_through_its_file_and_thins_to_a_lower_bound(tmp_path):
