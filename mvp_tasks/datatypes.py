@@ -213,8 +213,10 @@ class ExecutionRule:
     keeps them equal). ``grasp_depth_m``: how far below the surface the TCP is asked to go;
     ``min_grip_depth_m``: raised, how far below it the fingertips must still reach;
     ``width_margin_m``: added to the grasp's width for the opening, at most ``max_opening_m``;
-    ``full_opening_fallback``: whether a grasp whose fingers at that opening would come down on
-    something may be taken with them fully open instead (closing, they then meet it first);
+    ``opening_fallback``: when a finger at that opening would come down on something, the grasp
+    may be taken with the fingers fully open (``"full"``), at the narrowest opening 1 cm wider at
+    a time that fits (``"steps"``), or not at all (``"none"``); closing from a wider opening, the
+    fingers meet what they cleared before the contacts;
     ``min_tcp_height_m``: the TCP's floor; ``fixture_clearance_m``: over walls and floor;
     ``surface_parts``: see ``arm.clearance.lowest_tcp_height``; ``surface_clearance_m``: over the
     surface (negative: the hand may press that far into it, as the labels let it).
@@ -228,7 +230,7 @@ class ExecutionRule:
     fixture_clearance_m: float = 0.005
     surface_parts: str = "hand"
     surface_clearance_m: float = 0.0
-    full_opening_fallback: bool = True
+    opening_fallback: str = "full"
 
 
 @dataclass(frozen=True)

@@ -27,6 +27,8 @@ from mvp_tasks.datatypes import ExecutableChoice, ExecutionRule, Grasp, HeightFi
 
 #: Which parts of the hand a grasp keeps clear of the observed surface (the fixtures: always the whole hand).
 SURFACE_PARTS = ("hand", "fingers")
+OPENING_FALLBACKS = ("full", "steps", "none")
+OPENING_STEP_M = 0.01  # "steps": each finger one more 5 mm map cell out
 #: ... and every choice :func:`lowest_tcp_height` takes: "rigid", the parts fixed to the hand (a
 #: push, whose fingers touch the surface).
 CLEARANCE_PARTS = (*SURFACE_PARTS, "rigid")
@@ -224,11 +226,15 @@ def grasp_heights(hand: HandShape, field: HeightField, center_xyz: np.ndarray, a
     below the surface, or come within ``FLOOR_TOLERANCE_M`` of the lowest the floor lets them
     (``min_tcp_height_m``): a flat object is gripped as low as it goes. Each grasp is tried at its
     two equivalent yaws (a parallel gripper is symmetric, the hand and its camera are not) and with
-    the fingers opened to its width plus ``width_margin_m``, then (when the fingers would come down
-    on something, and ``full_opening_fallback``) to ``max_opening_m``; of equal raises the first is kept. ``rule``: default
+    the fingers opened to its width plus ``width_margin_m``, then, while the fingers would come down
+    on something, wider by ``rule.opening_fallback``: to ``max_opening_m`` (``"full"``), or
+    ``OPENING_STEP_M`` at a time up to it (``"steps"``), or not (``"none"``); of equal raises the
+    narrower opening is kept. ``rule``: default
     ``ExecutionRule()``, the configs' defaults.
     """
     rule = ExecutionRule() if rule is None else rule
+    if rule.opening_fallback not in OPENING_FALLBACKS:
+        raise ValueError(f"opening_fallback must be one of {list(OPENING_FALLBACKS)}, got {rule.opening_fallback!r}")
     center_xyz = np.asarray(center_xyz, dtype=np.float64).reshape(-1, 3)
     angle_rad = np.asarray(angle_rad, dtype=np.float64).reshape(-1)
     asked = center_xyz[:, 2] - rule.grasp_depth_m
@@ -242,17 +248,22 @@ def grasp_heights(hand: HandShape, field: HeightField, center_xyz: np.ndarray, a
         second = raised[:, 1] < raised[:, 0] - 1e-9
         return np.where(second, raised[:, 1], raised[:, 0]), np.where(second, yaws[:, 1], yaws[:, 0])
 
-    opening = np.minimum(np.asarray(width_m, dtype=np.float64).reshape(-1) + rule.width_margin_m,
-                         rule.max_opening_m)
-    everyone = np.arange(len(asked))
-    raised, yaw = least_raise(opening, everyone)
-    retry = np.flatnonzero((asked + raised > highest + 1e-9) & (opening != rule.max_opening_m))
-    if len(retry) and rule.full_opening_fallback:
-        wide = np.full(len(asked), rule.max_opening_m)
-        raised_wide, yaw_wide = least_raise(wide, retry)
+    first = np.minimum(np.asarray(width_m, dtype=np.float64).reshape(-1) + rule.width_margin_m, rule.max_opening_m)
+    opening = first.copy()
+    raised, yaw = least_raise(opening, np.arange(len(asked)))
+    step = {"full": np.inf, "steps": OPENING_STEP_M, "none": 0.0}[rule.opening_fallback]
+    tried = first.copy()
+    while step > 0:
+        # the grasps not yet executable try the next wider opening
+        wider = np.minimum(tried + step, rule.max_opening_m)
+        retry = np.flatnonzero((asked + raised > highest + 1e-9) & (wider > tried + 1e-12))
+        if not len(retry):
+            break
+        tried[retry] = wider[retry]
+        raised_wide, yaw_wide = least_raise(wider, retry)
         better = raised_wide < raised[retry] - 1e-9
         take = retry[better]
-        raised[take], yaw[take], opening[take] = raised_wide[better], yaw_wide[better], rule.max_opening_m
+        raised[take], yaw[take], opening[take] = raised_wide[better], yaw_wide[better], wider[take]
     return GraspHeights(asked + raised <= highest + 1e-9, asked + raised, opening, yaw)
 
 

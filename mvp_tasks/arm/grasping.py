@@ -71,8 +71,8 @@ class Grasping:
                      min_grip_depth_m: float) -> ExecutableChoice | None:
         """The first of ``candidates`` (best first) whose hand clears ``surface`` while the fingers
         still reach ``min_grip_depth_m`` below the grasp's surface, asked to go ``grasp_depth_m``
-        below it, opened to its width + ``grasp_width_margin_m`` or, failing that (with
-        ``full_opening_fallback``), fully (:func:`~mvp_tasks.arm.clearance.choose_executable`); the first one outright without
+        below it, opened to its width + ``grasp_width_margin_m`` or, failing that, wider by
+        ``opening_fallback`` (:func:`~mvp_tasks.arm.clearance.choose_executable`); the first one outright without
         ``avoid_walls``. None without candidates."""
         if not self.avoid_walls:
             best = next(iter(candidates), None)
@@ -88,7 +88,7 @@ class Grasping:
         settings (the ground truth's labels use the same one)."""
         return ExecutionRule(grasp_depth_m, min_grip_depth_m, self.grasp_width_margin_m, self.max_opening_m,
                              self.min_tcp_height_m, self.wall_clearance_m, self.surface_parts, -self.surface_give_m,
-                             self.full_opening_fallback)
+                             self.opening_fallback)
 
     def as_choice(self, grasp: Grasp, surface: HeightField | None = None, yaw_rad: float | None = None
                   ) -> ExecutableChoice:

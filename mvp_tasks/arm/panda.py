@@ -22,7 +22,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from mvp_tasks.arm.clearance import SURFACE_PARTS, HandShape, footprint_samples, lowest_tcp_height
+from mvp_tasks.arm.clearance import (
+    OPENING_FALLBACKS,
+    SURFACE_PARTS,
+    HandShape,
+    footprint_samples,
+    lowest_tcp_height,
+)
 from mvp_tasks.arm.contacts import ContactMonitor
 from mvp_tasks.arm.grasping import Grasping
 from mvp_tasks.arm.kinematics import DifferentialIK
@@ -69,8 +75,9 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
     ``start_jitter_m`` (``start_jitter="normal"``: N(0, start_jitter_m) per axis, the authors'
     code, clipped to the workspace; ``"uniform"``: +-start_jitter_m): the start.
     ``pregrasp_height_m``: above the grasp; the fingers open to
-    ``width + grasp_width_margin_m``, at most ``max_opening_m``, or (``full_opening_fallback``,
-    when a finger would come down on something there) fully; ``min_tcp_height_m``: the lowest
+    ``width + grasp_width_margin_m``, at most ``max_opening_m``, or, when a finger would come down
+    on something there, wider by ``opening_fallback`` (``full``: fully; ``steps``: 1 cm at a time;
+    ``none``: not); ``min_tcp_height_m``: the lowest
     fingertip centre (TCP) above the bin floor a grasp may ask for (the fingertips reach ~1 cm
     below it); ``lift_height_m``: TCP height of the lift and transport; ``release_height_m``:
     the TCP goes down to this height over the drop bin before the fingers open (an object
@@ -105,7 +112,7 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
                  z_max_m: float = 0.5, z_min_m: float = 0.2, start_xy_m: tuple[float, float] = (0.0, 0.0),
                  start_jitter_m: float = 0.05, start_jitter: str = "normal", workspace_half_xy_m: float = 0.15,
                  pregrasp_height_m: float = 0.05, grasp_width_margin_m: float = 0.01,
-                 max_opening_m: float = PANDA_MAX_OPENING_M, full_opening_fallback: bool = True,
+                 max_opening_m: float = PANDA_MAX_OPENING_M, opening_fallback: str = "full",
                  min_tcp_height_m: float = 0.012,
                  lift_height_m: float = 0.25, release_height_m: float = 0.15, retreat_after_release: bool = True,
                  velocity_scale: float = 0.5,
@@ -143,7 +150,7 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
         self.pregrasp_height_m = float(pregrasp_height_m)
         self.grasp_width_margin_m = float(grasp_width_margin_m)
         self.max_opening_m = float(max_opening_m)
-        self.full_opening_fallback = check_bool("arm.full_opening_fallback", full_opening_fallback)
+        self.opening_fallback = check_choice("arm.opening_fallback", opening_fallback, OPENING_FALLBACKS)
         self.min_tcp_height_m = float(min_tcp_height_m)
         self.lift_height_m = float(lift_height_m)
         self.release_height_m = float(release_height_m)

@@ -165,19 +165,26 @@ def test_grasp_heights_decides_as_choose_executable_does_one_by_one():
         assert choice.tcp_xyz[2] + choice.raised_m == pytest.approx(decided.tcp_z_m[k], abs=1e-12)
 
 
-def test_the_full_opening_is_a_fallback_that_can_be_turned_off():
+def test_a_blocked_opening_falls_back_to_the_full_one_a_step_at_a_time_or_not_at_all():
     """A 1 cm ridge on a 4 cm block: opened to its width plus 2 cm the fingers come down on the
-    block; fully open they clear it (and, closing, would meet the block before the ridge)."""
+    block; 1 cm wider at a time, the first opening that clears it is 5 cm; fully open, 8 cm."""
     heights = np.full((68, 68), np.nan)
     heights[30:38, 30:38] = 0.03
     hand, field = _hand(), _field(heights)
     args = (np.array([[0.0, 0.0, 0.03]]), np.array([0.0]), np.array([0.01]))
-    wide = grasp_heights(hand, field, *args, _rule(0.005))
-    assert wide.executable[0] and wide.opening_m[0] == pytest.approx(0.08)
-    assert wide.tcp_z_m[0] == pytest.approx(0.015)  # the floor's clearance, 5 mm over the 1 cm asked
-    narrow = grasp_heights(hand, field, *args, replace(_rule(0.005), full_opening_fallback=False))
-    assert not narrow.executable[0] and narrow.opening_m[0] == pytest.approx(0.03)
-    assert narrow.tcp_z_m[0] == pytest.approx(0.03 + 0.01)  # the fingertips on the block's top
+
+    def decide(fallback):
+        return grasp_heights(hand, field, *args, replace(_rule(0.005), opening_fallback=fallback))
+
+    full, steps, none = decide("full"), decide("steps"), decide("none")
+    assert full.executable[0] and full.opening_m[0] == pytest.approx(0.08)
+    assert steps.executable[0] and steps.opening_m[0] == pytest.approx(0.05)
+    assert full.tcp_z_m[0] == steps.tcp_z_m[0] == pytest.approx(0.015)  # the floor's clearance over the 1 cm asked
+    assert lowest_tcp_height(hand, field, (0.0, 0.0), 0.0, 0.04) > 0.015  # 4 cm: a finger on the block's edge
+    assert not none.executable[0] and none.opening_m[0] == pytest.approx(0.03)
+    assert none.tcp_z_m[0] == pytest.approx(0.03 + 0.01)  # the fingertips on the block's top
+    with pytest.raises(ValueError, match=r"opening_fallback must be one of \['full', 'steps', 'none'\], got 'wide'"):
+        decide("wide")
 
 
 def test_the_execution_rules_defaults_are_the_configs():
@@ -189,7 +196,7 @@ def test_the_execution_rules_defaults_are_the_configs():
     assert ExecutionRule() == ExecutionRule(experiment.grasp_depth_m, experiment.min_grip_depth_m,
                                             arm.grasp_width_margin_m, arm.max_opening_m, arm.min_tcp_height_m,
                                             arm.wall_clearance_m, arm.surface_parts, -arm.surface_give_m,
-                                            arm.full_opening_fallback)
+                                            arm.opening_fallback)
 
 
 def test_a_shape_round_trips_through_its_file_and_thins_to_a_lower_bound(tmp_path):

@@ -100,6 +100,8 @@ def test_start_is_seeded_jittered_and_restarts_the_clock(env):
     assert np.array_equal(starts[0], starts[1]) and not np.array_equal(starts[0], starts[2])
     with pytest.raises(ValueError, match=r"arm.start_jitter must be one of \['normal', 'uniform'\], got 'box'"):
         PandaArm(start_jitter="box")
+    with pytest.raises(ValueError, match=r"arm.opening_fallback must be one of \['full', 'steps', 'none'\], got 'wide'"):
+        PandaArm(opening_fallback="wide")
 
 
 def test_a_step_it_cannot_follow_holds_still_and_says_why(env, arm):
