@@ -86,7 +86,9 @@ def diagnose(records: list[dict]) -> dict:
     wall); ``aimed_at_floor``: the share of executed grasps with no object under the centre;
     ``grasp_valid``: the share of judged grasps that match a ground-truth grasp;
     ``valid_but_failed``: of those valid ones, the share that failed (execution failures of grasps
-    that were right); ``invalid_but_succeeded``: of the judged ones that match none, the share
+    that were right); ``executable_valid_but_failed``: the same of the valid ones the hand could
+    also execute as planned (``executable``; a grasp tried anyway is raised above the depth it
+    was judged at); ``invalid_but_succeeded``: of the judged ones that match none, the share
     that succeeded (where the judge and the outcome disagree the other way); ``judged``: how many
     attempts were judged; ``executable_share``: the share of attempts whose grasp the hand could
     execute cleanly (``executable``; the others were tried anyway, under the paper's protocol),
@@ -119,6 +121,8 @@ def diagnose(records: list[dict]) -> dict:
         "judged": len(judged),
         "grasp_valid": _rate(len(valid), len(judged)),
         "valid_but_failed": _rate(sum(not r["success"] for r in valid), len(valid)),
+        "executable_valid_but_failed": _rate(sum(not r["success"] for r in valid if r.get("executable")),
+                                             sum(bool(r.get("executable")) for r in valid)),
         "invalid_but_succeeded": _rate(sum(bool(r["success"]) for r in invalid), len(invalid)),
         "executable_share": _rate(len(executable), len(flagged)),
         "executable_success": _rate(sum(bool(r["success"]) for r in executable), len(executable)),

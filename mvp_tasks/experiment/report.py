@@ -123,7 +123,8 @@ COLUMNS = ("configuration", "success_rate_pct", "pile_ci95_pct", "success_ci95_p
            "mpph_ci95", "mean_viewpoints", "attempts", "piles", "objects_cleared_pct", NO_GRASP)
 DIAGNOSTIC_COLUMNS = (*(f"{reason}_pct" for reason in ATTEMPT_REASONS), "collision_near_wall_pct",
                       "collision_far_from_wall_pct", "near_wall_pct", "aimed_at_floor_pct", "judged",
-                      "grasp_valid_pct", "valid_but_failed_pct", "invalid_but_succeeded_pct", "executable_pct",
+                      "grasp_valid_pct", "valid_but_failed_pct", "executable_valid_but_failed_pct",
+                      "invalid_but_succeeded_pct", "executable_pct",
                       "executable_success_pct")
 
 
@@ -142,6 +143,7 @@ def diagnostic_rows(runs: list[Run]) -> list[dict]:
                    near_wall_pct=_pct(d["near_wall_share"]), aimed_at_floor_pct=_pct(d["aimed_at_floor"]),
                    judged=d["judged"], grasp_valid_pct=_pct(d["grasp_valid"]),
                    valid_but_failed_pct=_pct(d["valid_but_failed"]),
+                   executable_valid_but_failed_pct=_pct(d["executable_valid_but_failed"]),
                    invalid_but_succeeded_pct=_pct(d["invalid_but_succeeded"]), executable_pct=_pct(d["executable_share"]),
                    executable_success_pct=_pct(d["executable_success"]))
         rows.append(row)
@@ -461,14 +463,14 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
               "hand could execute the grasp cleanly, the others tried anyway under the paper's protocol):", "",
               "| Configuration | " + " | ".join(ATTEMPT_REASONS) + " | collisions near a wall | collisions away "
               "from walls | grasps near a wall | aimed at the floor | judged | valid | valid but failed | "
-              "not valid but succeeded | executable | success when executable |",
-              "|---|" + "---:|" * (len(ATTEMPT_REASONS) + 10)]
+              "... of those executable | not valid but succeeded | executable | success when executable |",
+              "|---|" + "---:|" * (len(ATTEMPT_REASONS) + 11)]
     for r, d in zip(rows, diagnostics):
         cells = [_fmt(d[f"{reason}_pct"]) for reason in ATTEMPT_REASONS]
         cells += [_fmt(d[k]) for k in ("collision_near_wall_pct", "collision_far_from_wall_pct", "near_wall_pct",
                                         "aimed_at_floor_pct")]
         cells += [str(d["judged"]), _fmt(d["grasp_valid_pct"]), _fmt(d["valid_but_failed_pct"]),
-                  _fmt(d["invalid_but_succeeded_pct"]), _fmt(d["executable_pct"]), _fmt(d["executable_success_pct"])]
+                  _fmt(d["executable_valid_but_failed_pct"]), _fmt(d["invalid_but_succeeded_pct"]), _fmt(d["executable_pct"]), _fmt(d["executable_success_pct"])]
         lines.append(f"| {r['configuration']} | " + " | ".join(cells) + " |")
     lines += (_fate_lines(runs) + _loss_lines(runs) + _left_lines(runs) + _material_lines(runs) + _push_lines(runs)
               + _cost_lines(runs))

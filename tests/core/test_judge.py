@@ -68,6 +68,7 @@ def test_diagnose_counts_reasons_walls_floor_and_validity():
     assert d["judged"] == 6
     assert d["grasp_valid"] == pytest.approx(4 / 6)
     assert d["valid_but_failed"] == pytest.approx(2 / 4)   # the collision at 8 cm and the drop
+    assert math.isnan(d["executable_valid_but_failed"])   # none says whether it was executable
     assert d["invalid_but_succeeded"] == 0.0   # the two judged invalid both failed
     records.append(_record("success", 0.09, valid=False))
     assert diagnose(records)["invalid_but_succeeded"] == pytest.approx(1 / 3)
@@ -87,3 +88,16 @@ def test_diagnose_splits_success_by_whether_the_hand_could_execute_the_grasp():
     assert d["executable_share"] == pytest.approx(2 / 3)  # of the attempts that say
     assert d["executable_success"] == pytest.approx(1 / 2)
     assert math.isnan(diagnose([_record("success")])["executable_share"])
+
+
+def test_valid_grasps_that_failed_are_also_counted_among_those_executed_as_planned():
+    """A valid grasp tried anyway (not executable: raised above the depth it was judged at) that
+    fails is a failure of the protocol, not of a grasp the hand executed as judged."""
+    records = [{**_record("success", valid=True), "executable": True},
+               {**_record("dropped", valid=True), "executable": True},
+               {**_record("missed", valid=True), "executable": False},
+               {**_record("missed", valid=True), "executable": False},
+               {**_record("missed", valid=False), "executable": True}]
+    d = diagnose(records)
+    assert d["valid_but_failed"] == pytest.approx(3 / 4)
+    assert d["executable_valid_but_failed"] == pytest.approx(1 / 2)
