@@ -230,7 +230,7 @@ class ExecutionRule:
     fixture_clearance_m: float = 0.005
     surface_parts: str = "hand"
     surface_clearance_m: float = 0.0
-    opening_fallback: str = "full"
+    opening_fallback: str = "steps"
 
 
 @dataclass(frozen=True)

@@ -14,9 +14,9 @@ workspace_half_xy_m: 0.15     # the camera stays over the 30 cm bin
 # grasping
 pregrasp_height_m: 0.05
 approach_speed_mps: 0.1       # the TCP's top speed from the last view to the pre-grasp (Table I's 0.1 m/s); null: joint limits only
-grasp_width_margin_m: 0.01    # the fingers open to the asked width + this (authors' code: + 0), one 5 mm cell clear of each contact, or fully
+grasp_width_margin_m: 0.01    # the fingers open to the asked width + this (authors' code: + 0), one 5 mm cell clear of each contact, or wider (opening_fallback)
 max_opening_m: 0.08           # the Panda hand's full opening
-opening_fallback: full        # a finger at width + margin would come down on something: open fully | steps (1 cm at a time) | none
+opening_fallback: steps       # a finger at width + margin would come down on something: 1 cm wider at a time (steps) | fully open (full) | not at all (none)
 min_tcp_height_m: 0.012       # the fingertips reach ~1 cm below the TCP
 lift_height_m: 0.25
 release_height_m: 0.15        # lowered over the drop bin before the release (from 0.25 m, objects bounce out)

@@ -112,7 +112,7 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
                  z_max_m: float = 0.5, z_min_m: float = 0.2, start_xy_m: tuple[float, float] = (0.0, 0.0),
                  start_jitter_m: float = 0.05, start_jitter: str = "normal", workspace_half_xy_m: float = 0.15,
                  pregrasp_height_m: float = 0.05, grasp_width_margin_m: float = 0.01,
-                 max_opening_m: float = PANDA_MAX_OPENING_M, opening_fallback: str = "full",
+                 max_opening_m: float = PANDA_MAX_OPENING_M, opening_fallback: str = "steps",
                  min_tcp_height_m: float = 0.012,
                  lift_height_m: float = 0.25, release_height_m: float = 0.15, retreat_after_release: bool = True,
                  velocity_scale: float = 0.5,

@@ -163,11 +163,11 @@ def test_every_label_is_a_grasp_the_pick_loop_would_execute():
         assert choice.executable
         tcp_z = choice.tcp_xyz[2] + choice.raised_m
         assert tcp_z + hand.fingertip_dz == pytest.approx(grasps.fingertip_z_m[k], abs=1e-12)
-    # without the give, and with the fingers opened to the width, some of them would not be (the
-    # fingers come down on the edges' straddling cells)
+    # without the give, and with the fingers opened to the width and no wider (the authors'
+    # opening), some of them would not be (the fingers come down on the edges' straddling cells)
     strict = [choose_executable([Grasp(grasps.surface_point_m[k], float(grasps.angle_rad[k]),
                                        float(grasps.width_m[k]), quality=1.0)], hand, field,
-                                ExecutionRule(width_margin_m=0.0)).executable
+                                ExecutionRule(width_margin_m=0.0, opening_fallback="none")).executable
               for k in range(len(grasps))]
     assert not all(strict)
 

@@ -1,6 +1,7 @@
 """The shipped GG-CNN checkpoints: load with no download, carry their cards, find an obvious grasp."""
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -103,9 +104,10 @@ def test_the_hand_checkpoint_loads_and_its_card_scores_every_height_band_beside_
     net, card = load_weights(WEIGHTS_DIR / "resunet_hand.pt")
     recipe = card.data["recipes"][0]
     assert card.network == "resunet" and recipe["first_pile_seed"] == 4_000_000
-    # drawn by the pick loop's rule as it stands (fields added since take their defaults), from
-    # heights weighted as the map weights its views
-    assert ExecutionRule(**recipe["execution_rule"]) == ExecutionRule() and recipe["height_density"] == "inverse_square"
+    # drawn by the pick loop's rule as it stood, the fully open fallback (the card predates
+    # opening_fallback), from heights weighted as the map weights its views
+    drawn = ExecutionRule(**{"opening_fallback": "full", **recipe["execution_rule"]})
+    assert drawn == replace(ExecutionRule(), opening_fallback="full") and recipe["height_density"] == "inverse_square"
     bands = card.metrics["test_iou_accuracy_by_camera_height_m"]
     ceiling = card.metrics["test_label_ceiling_iou_accuracy_by_camera_height_m"]
     assert set(bands) == set(ceiling) and len(bands) == 6
