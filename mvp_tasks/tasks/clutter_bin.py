@@ -56,6 +56,7 @@ class ClutterBinEnv(PileSettling, BaseEnv):
     BIN_WALL_THICKNESS_M = 0.01
     DROP_BIN_CENTER_XY = (0.0, 0.42)
     DROP_BIN_INNER_M = 0.24
+    DROP_BIN_WALL_HEIGHT_M = 0.10
     ROBOT_BASE_XYZ = (-0.52, 0.0, 0.0)
     OBJECT_STATIC_FRICTION = 1.0
     OBJECT_DYNAMIC_FRICTION = 0.8
@@ -126,9 +127,9 @@ class ClutterBinEnv(PileSettling, BaseEnv):
         builder.initial_pose = sapien.Pose(p=list(xyz))
         return builder.build_static(name=name)
 
-    def _build_bin(self, prefix, center_xy, inner_m, color):
+    def _build_bin(self, prefix, center_xy, inner_m, wall_height_m, color):
         material = sapien.physx.PhysxMaterial(0.5, 0.4, 0.0)
-        t, h, half = self.BIN_WALL_THICKNESS_M, self.BIN_WALL_HEIGHT_M, inner_m / 2
+        t, h, half = self.BIN_WALL_THICKNESS_M, wall_height_m, inner_m / 2
         cx, cy = center_xy
         self._build_box(f"{prefix}_floor", [half + t, half + t, t / 2], (cx, cy, -t / 2), color, material)
         for i, (dx, dy, hx, hy) in enumerate([(half + t / 2, 0, t / 2, half + t), (-half - t / 2, 0, t / 2, half + t),
@@ -142,8 +143,9 @@ class ClutterBinEnv(PileSettling, BaseEnv):
         ground.add_box_visual(sapien.Pose(p=[0, 0, -self.BIN_WALL_THICKNESS_M - 0.005]), half_size=[2, 2, 0.005],
                               material=sapien.render.RenderMaterial(base_color=[0.35, 0.35, 0.38, 1]))
         ground.build_static(name="ground")
-        self._build_bin("bin", (0.0, 0.0), self.BIN_INNER_M, [0.55, 0.45, 0.35, 1])
-        self._build_bin("drop_bin", self.DROP_BIN_CENTER_XY, self.DROP_BIN_INNER_M, [0.3, 0.45, 0.6, 1])
+        self._build_bin("bin", (0.0, 0.0), self.BIN_INNER_M, self.BIN_WALL_HEIGHT_M, [0.55, 0.45, 0.35, 1])
+        self._build_bin("drop_bin", self.DROP_BIN_CENTER_XY, self.DROP_BIN_INNER_M, self.DROP_BIN_WALL_HEIGHT_M,
+                        [0.3, 0.45, 0.6, 1])
 
         seed = int(self._episode_seed[0])
         rng = np.random.default_rng([seed, 0])
@@ -212,7 +214,7 @@ class ClutterBinEnv(PileSettling, BaseEnv):
     def drop_bin(self) -> BinFootprint:
         """The drop bin's inside and walls."""
         return BinFootprint(self.DROP_BIN_CENTER_XY, self.DROP_BIN_INNER_M, self.BIN_WALL_THICKNESS_M,
-                            self.BIN_WALL_HEIGHT_M)
+                            self.DROP_BIN_WALL_HEIGHT_M)
 
     def _in_bin_mask(self, positions: np.ndarray | None = None) -> np.ndarray:
         """(N,) bool: the objects inside the pick bin."""
