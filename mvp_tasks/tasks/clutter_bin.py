@@ -22,7 +22,11 @@ from mvp_tasks.tasks.looks import material_codes, render_material
 from mvp_tasks.tasks.robot import HOME_QPOS, PandaD435
 from mvp_tasks.tasks.settling import PileReport, PileSettling
 from mvp_tasks.tasks.wrist_camera import WRIST_SHADERS, depth_shader_config, read_wrist_frame
-from mvp_tasks.validation import check_below, check_choice, check_int
+from mvp_tasks.validation import check_below, check_choice, check_in_range, check_int
+
+#: The tallest drop-bin wall the transport clears: at the 25 cm lift an object up to 12 cm long,
+#: held 1 cm below its top, hangs down to 14 cm.
+MAX_DROP_BIN_WALL_HEIGHT_M = 0.13
 
 
 @register_env("ClutterBin-v1", max_episode_steps=100_000)
@@ -40,6 +44,10 @@ class ClutterBinEnv(PileSettling, BaseEnv):
     dropped again over the emptiest part of the pile up to ``max_respawns`` times, then removed
     (parked off-stage) and listed in ``pile_report``.
 
+    **Drop bin:** beside the pick bin, 24 cm inside, its walls ``drop_bin_wall_height_m`` tall
+    (10 cm: the 5 cm of the pick bin let round objects roll off the growing heap and out, and the
+    releases knock delivered objects over them).
+
     **Success (per pick):** the object the hand held lies in the drop bin after the release
     (``is_in_drop_bin``): the paper's "transported to the second bin", which its scales weighed;
     by the object, so an object the release knocks out of the drop bin does not cancel it.
@@ -56,7 +64,6 @@ class ClutterBinEnv(PileSettling, BaseEnv):
     BIN_WALL_THICKNESS_M = 0.01
     DROP_BIN_CENTER_XY = (0.0, 0.42)
     DROP_BIN_INNER_M = 0.24
-    DROP_BIN_WALL_HEIGHT_M = 0.10
     ROBOT_BASE_XYZ = (-0.52, 0.0, 0.0)
     OBJECT_STATIC_FRICTION = 1.0
     OBJECT_DYNAMIC_FRICTION = 0.8
@@ -66,7 +73,7 @@ class ClutterBinEnv(PileSettling, BaseEnv):
 
     def __init__(self, *args, robot_uids="panda_d435", num_objects: int = 20, num_adversarial: int | None = None,
                  object_set=None, sensor: IdealDepth | None = None, wave_size: int = 4, max_respawns: int = 5,
-                 wrist_shader: str = "depth", **kwargs):
+                 wrist_shader: str = "depth", drop_bin_wall_height_m: float = 0.10, **kwargs):
         num_objects = check_int("task.num_objects", num_objects, 0, 60)
         num_adversarial = num_objects // 2 if num_adversarial is None else num_adversarial
         num_adversarial = check_int("task.num_adversarial", num_adversarial, 0)
@@ -80,6 +87,8 @@ class ClutterBinEnv(PileSettling, BaseEnv):
         self.wave_size = wave_size
         self.max_respawns = max_respawns
         self.wrist_shader = check_choice("task.wrist_shader", wrist_shader, WRIST_SHADERS)
+        self.drop_bin_wall_height_m = check_in_range("task.drop_bin_wall_height_m", drop_bin_wall_height_m, 0.0,
+                                                     MAX_DROP_BIN_WALL_HEIGHT_M, "m", low_open=True)
         self.objects: list = []
         self.object_models: list[ObjectModel] = []
         self.pile_report: PileReport | None = None
@@ -144,7 +153,7 @@ class ClutterBinEnv(PileSettling, BaseEnv):
                               material=sapien.render.RenderMaterial(base_color=[0.35, 0.35, 0.38, 1]))
         ground.build_static(name="ground")
         self._build_bin("bin", (0.0, 0.0), self.BIN_INNER_M, self.BIN_WALL_HEIGHT_M, [0.55, 0.45, 0.35, 1])
-        self._build_bin("drop_bin", self.DROP_BIN_CENTER_XY, self.DROP_BIN_INNER_M, self.DROP_BIN_WALL_HEIGHT_M,
+        self._build_bin("drop_bin", self.DROP_BIN_CENTER_XY, self.DROP_BIN_INNER_M, self.drop_bin_wall_height_m,
                         [0.3, 0.45, 0.6, 1])
 
         seed = int(self._episode_seed[0])
@@ -214,7 +223,7 @@ class ClutterBinEnv(PileSettling, BaseEnv):
     def drop_bin(self) -> BinFootprint:
         """The drop bin's inside and walls."""
         return BinFootprint(self.DROP_BIN_CENTER_XY, self.DROP_BIN_INNER_M, self.BIN_WALL_THICKNESS_M,
-                            self.DROP_BIN_WALL_HEIGHT_M)
+                            self.drop_bin_wall_height_m)
 
     def _in_bin_mask(self, positions: np.ndarray | None = None) -> np.ndarray:
         """(N,) bool: the objects inside the pick bin."""

@@ -116,6 +116,7 @@ def test_bad_overrides_are_rejected_before_any_simulation(tmp_path, override, wo
     ("task.wave_size=abc", r"task: task.wave_size must be an integer >= 1, got 'abc'"),
     ("task.max_respawns=-1", r"task: task.max_respawns must be an integer >= 0, got -1"),
     ("task.num_adversarial=30", r"task: task.num_adversarial must be at most task.num_objects=20, got 30"),
+    ("task.drop_bin_wall_height_m=0.2", r"task: task.drop_bin_wall_height_m must be a number in \(0, 0.13\] m, got 0.2"),
 ])
 def test_bad_task_values_are_named_before_the_scene_is_built(override, message):
     from mvp_tasks.experiment.app import ConfigError, build
