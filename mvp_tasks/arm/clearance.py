@@ -24,11 +24,14 @@ from pathlib import Path
 import numpy as np
 
 from mvp_tasks.datatypes import ExecutableChoice, ExecutionRule, Grasp, HeightField, YawOption
+from mvp_tasks.validation import check_choice
 
 #: Which parts of the hand a grasp keeps clear of the observed surface (the fixtures: always the whole hand).
 SURFACE_PARTS = ("hand", "fingers")
-OPENING_FALLBACKS = ("full", "steps", "none")
-OPENING_STEP_M = 0.01  # "steps": each finger one more 5 mm map cell out
+#: How far a blocked opening widens at a time, per ``ExecutionRule.opening_fallback``: straight to
+#: the full opening, 1 cm (each finger one more 5 mm map cell out), or not at all.
+OPENING_STEPS_M = {"full": np.inf, "steps": 0.01, "none": 0.0}
+OPENING_FALLBACKS = tuple(OPENING_STEPS_M)
 #: ... and every choice :func:`lowest_tcp_height` takes: "rigid", the parts fixed to the hand (a
 #: push, whose fingers touch the surface).
 CLEARANCE_PARTS = (*SURFACE_PARTS, "rigid")
@@ -228,13 +231,12 @@ def grasp_heights(hand: HandShape, field: HeightField, center_xyz: np.ndarray, a
     two equivalent yaws (a parallel gripper is symmetric, the hand and its camera are not) and with
     the fingers opened to its width plus ``width_margin_m``, then, while the fingers would come down
     on something, wider by ``rule.opening_fallback``: to ``max_opening_m`` (``"full"``), or
-    ``OPENING_STEP_M`` at a time up to it (``"steps"``), or not (``"none"``); of equal raises the
+    1 cm at a time up to it (``"steps"``), or not (``"none"``); of equal raises the
     narrower opening is kept. ``rule``: default
     ``ExecutionRule()``, the configs' defaults.
     """
     rule = ExecutionRule() if rule is None else rule
-    if rule.opening_fallback not in OPENING_FALLBACKS:
-        raise ValueError(f"opening_fallback must be one of {list(OPENING_FALLBACKS)}, got {rule.opening_fallback!r}")
+    step = OPENING_STEPS_M[check_choice("opening_fallback", rule.opening_fallback, OPENING_FALLBACKS)]
     center_xyz = np.asarray(center_xyz, dtype=np.float64).reshape(-1, 3)
     angle_rad = np.asarray(angle_rad, dtype=np.float64).reshape(-1)
     asked = center_xyz[:, 2] - rule.grasp_depth_m
@@ -248,11 +250,9 @@ def grasp_heights(hand: HandShape, field: HeightField, center_xyz: np.ndarray, a
         second = raised[:, 1] < raised[:, 0] - 1e-9
         return np.where(second, raised[:, 1], raised[:, 0]), np.where(second, yaws[:, 1], yaws[:, 0])
 
-    first = np.minimum(np.asarray(width_m, dtype=np.float64).reshape(-1) + rule.width_margin_m, rule.max_opening_m)
-    opening = first.copy()
+    opening = np.minimum(np.asarray(width_m, dtype=np.float64).reshape(-1) + rule.width_margin_m, rule.max_opening_m)
     raised, yaw = least_raise(opening, np.arange(len(asked)))
-    step = {"full": np.inf, "steps": OPENING_STEP_M, "none": 0.0}[rule.opening_fallback]
-    tried = first.copy()
+    tried = opening.copy()
     while step > 0:
         # the grasps not yet executable try the next wider opening
         wider = np.minimum(tried + step, rule.max_opening_m)
