@@ -3,7 +3,13 @@ the rules side by side, medians of 3 (ms), and the grasps each finds.
 
     python label_cost.py
 """
-import mvp_tasks.tasks  # noqa
+import dataclasses
+import time
+
+import gymnasium as gym
+import numpy as np
+
+import mvp_tasks.tasks  # noqa: F401
 from mvp_tasks.datatypes import ExecutionRule
 from mvp_tasks.perception.train.labels import label_pile
 from mvp_tasks.perception.train.solids import BinSpec
