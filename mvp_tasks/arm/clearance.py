@@ -18,7 +18,7 @@ surface after being raised that far. numpy only (the simulator adapter builds th
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -83,6 +83,14 @@ class HandShape:
         fingers = np.union1d(np.arange(0, len(self.finger_dz), every), [np.argmin(self.finger_dz)])
         return HandShape(self.rigid_xy[::every], self.rigid_dz[::every], self.finger_xy[fingers],
                          self.finger_dz[fingers], self.finger_side[fingers], self.reference_opening_m)
+
+    def rigid_only(self) -> HandShape:
+        """The parts fixed to the hand alone (no finger samples): what no opening moves."""
+        return replace(self, finger_xy=np.zeros((0, 2)), finger_dz=np.zeros(0), finger_side=np.zeros(0))
+
+    def fingers_only(self) -> HandShape:
+        """The fingers alone (no rigid samples)."""
+        return replace(self, rigid_xy=np.zeros((0, 2)), rigid_dz=np.zeros(0))
 
     @property
     def fingertip_dz(self) -> float:
@@ -243,15 +251,22 @@ def grasp_heights(hand: HandShape, field: HeightField, center_xyz: np.ndarray, a
     highest = np.maximum(center_xyz[:, 2] - rule.min_grip_depth_m - hand.fingertip_dz,
                          rule.min_tcp_height_m + FLOOR_TOLERANCE_M)
 
-    def least_raise(opening: np.ndarray, which: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        yaws, raised = _yaw_raises(hand, field, center_xyz[which, :2], angle_rad[which], opening[which],
-                                   asked[which], rule.min_tcp_height_m, rule.fixture_clearance_m, rule.surface_parts,
-                                   rule.surface_clearance_m)
-        second = raised[:, 1] < raised[:, 0] - 1e-9
-        return np.where(second, raised[:, 1], raised[:, 0]), np.where(second, yaws[:, 1], yaws[:, 0])
+    def raises(shape: HandShape, opening: np.ndarray, which: np.ndarray) -> np.ndarray:
+        return _yaw_raises(shape, field, center_xyz[which, :2], angle_rad[which], opening[which], asked[which],
+                           rule.min_tcp_height_m, rule.fixture_clearance_m, rule.surface_parts,
+                           rule.surface_clearance_m)[1]
 
+    def least(raised: np.ndarray, which: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        second = raised[:, 1] < raised[:, 0] - 1e-9
+        return np.where(second, raised[:, 1], raised[:, 0]), angle_rad[which] + np.where(second, np.pi, 0.0)
+
+    # the whole hand's raise is the larger of its rigid parts' (the same at every opening) and its
+    # fingers': only the fingers are checked again at a wider opening
+    rigid, fingers = hand.rigid_only(), hand.fingers_only()
     opening = np.minimum(np.asarray(width_m, dtype=np.float64).reshape(-1) + rule.width_margin_m, rule.max_opening_m)
-    raised, yaw = least_raise(opening, np.arange(len(asked)))
+    every = np.arange(len(asked))
+    rigid_raised = raises(rigid, opening, every)
+    raised, yaw = least(np.maximum(rigid_raised, raises(fingers, opening, every)), every)
     tried = opening.copy()
     while step > 0:
         # the grasps not yet executable try the next wider opening
@@ -260,7 +275,7 @@ def grasp_heights(hand: HandShape, field: HeightField, center_xyz: np.ndarray, a
         if not len(retry):
             break
         tried[retry] = wider[retry]
-        raised_wide, yaw_wide = least_raise(wider, retry)
+        raised_wide, yaw_wide = least(np.maximum(rigid_raised[retry], raises(fingers, wider, retry)), retry)
         better = raised_wide < raised[retry] - 1e-9
         take = retry[better]
         raised[take], yaw[take], opening[take] = raised_wide[better], yaw_wide[better], wider[take]
