@@ -198,6 +198,15 @@ class HeightField:
             h[on] = np.where(np.isfinite(seen), seen, -np.inf)
         return h
 
+    def is_bare(self, xyz: np.ndarray, tolerance_m: float = 0.005) -> np.ndarray:
+        """(N,) whether each surface point ``xyz`` (N, 3) is a fixture's own, within ``tolerance_m``
+        above it: the floor inside the bin's inner square, a wall's top over a wall or beyond it
+        (no object there is thinner than 1.3 cm)."""
+        xyz = np.asarray(xyz, dtype=np.float64).reshape(-1, 3)
+        rel = np.abs(xyz[:, :2] - np.asarray(self.bin_center_xy))
+        fixture = np.where(np.maximum(rel[:, 0], rel[:, 1]) > self.bin_half_m, self.wall_top_m, 0.0)
+        return xyz[:, 2] < fixture + tolerance_m
+
     def is_wall(self, xy: np.ndarray) -> np.ndarray:
         """(N,) whether each world point counts as over a wall (or outside the bin)."""
         rel = np.abs(np.asarray(xy, dtype=np.float64) - np.asarray(self.bin_center_xy))

@@ -10,6 +10,7 @@ max_reach_steps: 200          # 20 s of reaching at 10 Hz: a policy that never s
 grasp_depth_m: 0.01           # the TCP goes this far below the observed surface at the grasp (authors' code)
 grasp_candidates: 1000         # the map's best cells checked, best first, for one the hand clears (1: the best as it is)
 min_candidate_quality: 0.0    # ... after the best one, only cells of at least this quality (0: all; 0.2: GG-CNN's peak threshold)
+skip_bare_cells: true         # ... and none whose observed surface is the floor or a wall's top (within 5 mm): nothing lies there (false: every cell, as the authors' best cell)
 min_grip_depth_m: 0.015       # ... raised to clear walls and surface, the fingertips still reach this far below it (or the floor)
 align_wrist: true             # while reaching, turn the wrist toward the best grasp's angle (authors' code)
 attempt_unexecutable: true    # none executable: execute the best one anyway (the paper's protocol); false: end the pile (no_grasp)

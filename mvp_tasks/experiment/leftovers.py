@@ -14,11 +14,11 @@ def covered_objects(world, settings: ExperimentSettings, objects: set[int]) -> s
     reach left it, the objects as they lie now) that the hand can execute: the same clearance
     check as the attempt's choice (``PickingArm.choose_grasp``), one candidate at a time."""
     truth, grasp_map, arm = world.ground_truth, world.grasp_map, world.arm
-    candidates = list(settings.candidates_of(grasp_map))
+    field = arm.height_field(grasp_map.mean_height(), grasp_map.spec)
+    candidates = list(settings.candidates_of(grasp_map, field))
     if truth is None or not candidates or not objects:
         return set()
     owners = truth.objects_under(np.array([g.center_xyz[:2] for g in candidates]))
-    field = arm.height_field(grasp_map.mean_height(), grasp_map.spec)
     covered: set[int] = set()
     for grasp, owner in zip(candidates, owners):
         if owner in objects and owner not in covered:

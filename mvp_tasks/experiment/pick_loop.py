@@ -120,7 +120,7 @@ def choose(world: PickWorld, settings: ExperimentSettings) -> tuple[ExecutableCh
     """Step 2: the choice to execute, or (the best choice or None, why nothing is executed)."""
     grasp_map = world.grasp_map
     field = world.arm.height_field(grasp_map.mean_height(), grasp_map.spec)
-    choice = world.arm.choose_grasp(settings.candidates_of(grasp_map), field,
+    choice = world.arm.choose_grasp(settings.candidates_of(grasp_map, field), field,
                                     settings.grasp_depth_m, settings.min_grip_depth_m)
     if choice is None:
         return None, NotExecuted.NO_CELL

@@ -22,7 +22,7 @@ from mvp_tasks.validation import (
 RECOVERIES = ("none", "push")
 
 if TYPE_CHECKING:
-    from mvp_tasks.datatypes import Grasp
+    from mvp_tasks.datatypes import Grasp, HeightField
     from mvp_tasks.interfaces import GraspMap
 
 
@@ -40,7 +40,9 @@ class ExperimentSettings:
     lets them); 1 executes the map's best grasp as it is. ``min_candidate_quality``: the cells
     checked after the best one must reach this quality (0, the default: every pickable cell; 0.2
     is GG-CNN's own peak threshold): the search for an executable grasp stops where the
-    detector no longer calls a cell a grasp. ``attempt_unexecutable`` (the paper's
+    detector no longer calls a cell a grasp. ``skip_bare_cells``: no cell whose observed surface
+    is the bin's floor or a wall's top (within 5 mm) is checked, the best one included: nothing
+    lies there to grasp. ``attempt_unexecutable`` (the paper's
     protocol): when none of them is executable, the best one is executed all the same (raised to
     clear the walls, its descent stops on contact and the gripper closes there), and a reach whose
     map has no cell to pick counts as a failed attempt (``NO_GRASP``); false: either ends the pile
@@ -64,6 +66,7 @@ class ExperimentSettings:
     grasp_depth_m: float = 0.01
     grasp_candidates: int = 1000
     min_candidate_quality: float = 0.0
+    skip_bare_cells: bool = True
     min_grip_depth_m: float = 0.015
     align_wrist: bool = True
     attempt_unexecutable: bool = True
@@ -84,7 +87,7 @@ class ExperimentSettings:
         check_in_range("experiment.min_candidate_quality", self.min_candidate_quality, 0.0, 1.0)
         check_in_range("experiment.grasp_depth_m", self.grasp_depth_m, 0.0, 0.1, "m")
         check_in_range("experiment.min_grip_depth_m", self.min_grip_depth_m, 0.0, 0.1, "m")
-        for name in ("align_wrist", "attempt_unexecutable", "judge_grasps", "record_video"):
+        for name in ("align_wrist", "skip_bare_cells", "attempt_unexecutable", "judge_grasps", "record_video"):
             check_bool(f"experiment.{name}", getattr(self, name))
         check_choice("experiment.recovery", self.recovery, RECOVERIES)
         check_in_range("experiment.push_distance_m", self.push_distance_m, 0.0, 0.2, "m", low_open=True)
@@ -100,11 +103,14 @@ class ExperimentSettings:
         """The seed of pile ``pile``: every configuration of a sweep sees the same piles."""
         return int(np.random.SeedSequence([self.seed, pile]).generate_state(1)[0] % (2**31))
 
-    def candidates_of(self, grasp_map: GraspMap) -> Iterator[Grasp]:
+    def candidates_of(self, grasp_map: GraspMap, field: HeightField | None = None) -> Iterator[Grasp]:
         """The map's cells the pick loop checks, best first, for one the hand can execute: its
         best cell, then the next ``grasp_candidates - 1`` while their quality reaches
-        ``min_candidate_quality``."""
+        ``min_candidate_quality``; with ``skip_bare_cells``, of the cells whose surface is not
+        ``field``'s floor or wall top (``HeightField.is_bare``)."""
         cells = grasp_map.grasp_candidates(self.grasp_candidates)
+        if self.skip_bare_cells and field is not None:
+            cells = (g for g in cells if not field.is_bare(g.center_xyz)[0])
         best = next(cells, None)
         if best is None:
             return iter(())
