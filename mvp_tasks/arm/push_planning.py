@@ -2,7 +2,8 @@
 
 Danielczuk et al. (2018) push "when grasps are not available"; their linear pushes raised the
 chance of a later grasp by more than 15 %. Here the closed fingertips come down on the top of
-the object under the map's best (unexecutable) grasp, press ``press_m`` into it and drag it
+the object under the map's best (unexecutable) grasp (or, when the map has no cell to pick, the
+highest object it saw: :func:`highest_top`), press ``press_m`` into it and drag it
 ``distance_m`` along the floor, the way that frees it, read from the observed height field:
 
 - **off a wall**: within ``near_wall_m`` of one wall, straight away from it;
@@ -56,6 +57,21 @@ def preferred_direction(field: HeightField, xy, near_wall_m: float = 0.05, ring_
     to_centre = -rel
     norm = np.linalg.norm(to_centre)
     return (to_centre / norm if norm > 1e-9 else np.array([1.0, 0.0])), "open"
+
+
+def highest_top(field: HeightField) -> np.ndarray | None:
+    """The centre (2,) of the cell with the highest observed surface inside the bin, more than
+    the wall margin from its walls (``HeightField.is_wall``) and above the floor
+    (``HeightField.is_bare``): the object to push when the map has no cell to pick; None when
+    nothing is seen there."""
+    if field.heights_m is None:
+        return None
+    xs, ys = field.grid.cell_centers_m()
+    xy = np.stack(np.meshgrid(xs, ys, indexing="ij"), axis=-1).reshape(-1, 2)
+    top = field.heights_m.reshape(-1)
+    seen = np.isfinite(top)
+    ok = np.flatnonzero(seen & ~field.is_wall(xy) & ~field.is_bare(np.c_[xy, np.where(seen, top, 0.0)]))
+    return None if not len(ok) else xy[ok[np.argmax(top[ok])]]
 
 
 def push_clearance_height(hand: HandShape, field: HeightField, xy, yaw_rad: float, opening_m: float,

@@ -9,8 +9,8 @@ An attempt is three steps:
    it clears the walls and the observed surface), or why there is none;
 3. **execute**: the arm executes that choice as it is; a failed grasp goes into the failure map.
    With ``recovery="push"`` (beyond the paper), a choice the hand cannot execute, or one where
-   the last attempts failed, is pushed free instead (``arm.push_planning``), when the hand
-   clears a push: a record of its own (``PUSHED``), its time added to the next attempt's.
+   the last attempts failed, is pushed free instead (``arm.push_planning``), and so is the
+   highest object seen when the map has no cell to pick, when the hand clears a push: a record of its own (``PUSHED``), its time added to the next attempt's.
 
 A pile ends when the bin is empty, after ``max_attempts`` attempts or
 ``max_consecutive_failures`` failures in a row (the paper: until the bin is empty); without
@@ -31,7 +31,8 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from mvp_tasks.datatypes import ExecutableChoice, GraspOutcome, PushChoice
+from mvp_tasks.arm.push_planning import highest_top
+from mvp_tasks.datatypes import ExecutableChoice, GraspOutcome, HeightField, PushChoice
 from mvp_tasks.experiment.judge import match_ground_truth, wall_margin_m
 from mvp_tasks.experiment.leftovers import left_in_bin
 from mvp_tasks.experiment.observation import to_world
@@ -164,19 +165,26 @@ def execute(world: PickWorld, choice: ExecutableChoice) -> tuple[GraspOutcome, E
     return outcome, execution
 
 
-def wants_push(settings: ExperimentSettings, choice: ExecutableChoice | None, history: list[dict]) -> bool:
-    """Whether ``recovery="push"`` pushes instead of executing ``choice``: it is not executable,
-    or the last ``push_after_failures`` records of the pile (``history``) are failed grasps
-    within ``push_failure_radius_m`` of it; never right after a push."""
-    if settings.recovery != "push" or choice is None or (history and history[-1]["reason"] == PUSHED):
-        return False
+def push_target(settings: ExperimentSettings, choice: ExecutableChoice | None, history: list[dict],
+                field: HeightField) -> np.ndarray | None:
+    """Where ``recovery="push"`` pushes instead of executing ``choice`` (the object's xy), or None:
+    at the choice when it is not executable, or when the last ``push_after_failures`` records of
+    the pile (``history``) are failed grasps within ``push_failure_radius_m`` of it; with no
+    choice (no cell to pick), at the highest object the map saw (``push_planning.highest_top``);
+    never right after a push."""
+    if settings.recovery != "push" or (history and history[-1]["reason"] == PUSHED):
+        return None
+    if choice is None:
+        return highest_top(field)
+    xy = choice.grasp.center_xyz[:2]
     if not choice.executable:
-        return True
+        return xy
     recent = history[-settings.push_after_failures:]
-    return len(recent) == settings.push_after_failures and all(
+    again = len(recent) == settings.push_after_failures and all(
         is_grasp_attempt(r) and not r["success"] and r.get("grasp") is not None
-        and np.linalg.norm(np.asarray(r["grasp"]["center_xyz"][:2]) - choice.grasp.center_xyz[:2])
-        <= settings.push_failure_radius_m for r in recent)
+        and np.linalg.norm(np.asarray(r["grasp"]["center_xyz"][:2]) - xy) <= settings.push_failure_radius_m
+        for r in recent)
+    return xy if again else None
 
 
 def push(world: PickWorld, choice: PushChoice) -> dict:
@@ -205,14 +213,17 @@ def run_attempt(world: PickWorld, settings: ExperimentSettings, key: AttemptKey,
     path = reach(world, settings, video)
     choice, not_executed = choose(world, settings)
     chosen_push = None
-    if wants_push(settings, choice, history):
+    if settings.recovery == "push":
         field = world.arm.height_field(world.grasp_map.mean_height(), world.grasp_map.spec)
-        chosen_push = world.arm.choose_push(field, choice.grasp.center_xyz[:2], settings.push_distance_m)
+        target = push_target(settings, choice, history, field)
+        chosen_push = None if target is None else world.arm.choose_push(field, target, settings.push_distance_m)
     pushed_before = float(history[-1]["push"]["time_s"]) if history and history[-1]["reason"] == PUSHED else 0.0
     if chosen_push is not None:
-        grasp, done = choice.grasp, push(world, chosen_push)
-        record = AttemptRecord(key, path, False, PUSHED, done["time_s"], 0.0, float(grasp.quality),
-                               float(grasp.entropy), grasp_json(grasp.center_xyz, grasp.angle_rad, grasp.width_m),
+        grasp, done = (None if choice is None else choice.grasp), push(world, chosen_push)
+        record = AttemptRecord(key, path, False, PUSHED, done["time_s"], 0.0,
+                               None if grasp is None else float(grasp.quality),
+                               None if grasp is None else float(grasp.entropy),
+                               None if grasp is None else grasp_json(grasp.center_xyz, grasp.angle_rad, grasp.width_m),
                                done["detail"], push=done)
     elif not_executed is not None:
         grasp = None if choice is None else choice.grasp

@@ -124,10 +124,21 @@ class Policy:
     def command(self, grasp_map, camera_xyz): return None
 
 
-def _pile(arm_kwargs: dict, objects: int = 3, **settings):
+class SeenMap(Map):
+    """A map with no cell to pick over an observed 3 cm object at (0.05, 0.05)."""
+
+    def mean_height(self):
+        heights = np.full(self.spec.shape, 0.0)
+        i, j = self.spec.cell_of(np.array([0.05, 0.05]))
+        heights[i - 2:i + 3, j - 2:j + 3] = 0.03
+        return heights
+
+
+def _pile(arm_kwargs: dict, objects: int = 3, grasp_map=None, **settings):
     bins = Bins(objects)
     arm = Arm(bins, **arm_kwargs)
-    world = PickWorld(env=Env(), bins=bins, camera=None, arm=arm, predictor=None, grasp_map=Map(), policy=Policy())
+    world = PickWorld(env=Env(), bins=bins, camera=None, arm=arm, predictor=None,
+                      grasp_map=Map() if grasp_map is None else grasp_map, policy=Policy())
     records = []
 
     def add(record):
@@ -205,3 +216,12 @@ def test_an_executable_grasp_is_pushed_after_failing_twice_in_the_same_place():
     summary, records, arm = _pile({"executable": True}, recovery="push", push_after_failures=2)
     assert [r["reason"] for r in records][:5] == ["missed", "missed", PUSHED, "missed", "missed"]
     assert summary["attempts"] == 5 and arm.executed == 5
+
+
+def test_with_no_cell_to_pick_the_highest_object_seen_is_pushed():
+    summary, records, arm = _pile({"executable": True, "has_cell": False}, grasp_map=SeenMap(), recovery="push")
+    assert [r["reason"] for r in records] == [PUSHED, NO_GRASP] * 5 and arm.pushes == 5
+    assert np.abs(np.asarray(records[0]["push"]["start_xy"]) - 0.05).max() <= 0.0125  # on the object
+    assert records[0]["grasp"] is None and records[0]["quality"] is None
+    _, records, arm = _pile({"executable": True, "has_cell": False}, recovery="push")  # nothing seen
+    assert [r["reason"] for r in records] == [NO_GRASP] * 5 and arm.pushes == 0

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from test_clearance import MARGIN, WALL_TOP, _field, _hand
 
-from mvp_tasks.arm.push_planning import choose_push, preferred_direction, push_clearance_height
+from mvp_tasks.arm.push_planning import choose_push, highest_top, preferred_direction, push_clearance_height
 from mvp_tasks.datatypes import GridSpec, PushChoice
 
 PRESS = 0.005
@@ -85,3 +85,15 @@ def test_a_push_choice_checks_its_fields():
         PushChoice(np.zeros(2), np.array([1.0, 1.0]), 0.08, 0.03, 0.0, "wall")
     with pytest.raises(ValueError, match="why must be one of"):
         PushChoice(np.zeros(2), np.array([1.0, 0.0]), 0.08, 0.03, 0.0, "somewhere")
+
+
+def test_with_no_cell_to_pick_the_highest_object_inside_the_bin_is_pushed():
+    """Not a wall's top or its inner face (within the 1 cm margin), not the floor: the top of the
+    highest object inside; nothing when the bin looks empty."""
+    heights = _heights((0.0, 0.0, 0.34, 0.002), (0.05, -0.08, 0.01, 0.03), (-0.1, 0.1, 0.01, 0.05))
+    xs, ys = GridSpec(size_m=0.34, cell_size_m=0.005).cell_centers_m()
+    heights[np.abs(xs) > 0.15, :] = WALL_TOP  # the walls' tops, and beyond
+    heights[np.ix_(np.abs(xs - 0.1475) < 1e-6, np.abs(ys) < 0.05)] = 0.09  # a spike on a wall's face
+    assert np.abs(highest_top(_field(heights)) - (-0.1, 0.1)).max() <= 0.01  # on the 5 cm block
+    heights[np.ix_(np.abs(xs) <= 0.15, np.abs(ys) <= 0.15)] = 0.003
+    assert highest_top(_field(heights)) is None and highest_top(_field()) is None
