@@ -6,7 +6,12 @@ import numpy as np
 import pytest
 from test_clearance import MARGIN, WALL_TOP, _field, _hand
 
-from mvp_tasks.arm.push_planning import choose_push, highest_top, preferred_direction, push_clearance_height
+from mvp_tasks.arm.push_planning import (
+    choose_push,
+    highest_top,
+    preferred_direction,
+    push_clearance_height,
+)
 from mvp_tasks.datatypes import GridSpec, PushChoice
 
 PRESS = 0.005
