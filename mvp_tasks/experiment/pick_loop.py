@@ -33,7 +33,7 @@ import numpy as np
 
 from mvp_tasks.arm.push_planning import highest_top
 from mvp_tasks.datatypes import ExecutableChoice, GraspOutcome, HeightField, PushChoice
-from mvp_tasks.experiment.judge import match_ground_truth, wall_margin_m
+from mvp_tasks.experiment.judge import unmatched_because, wall_margin_m
 from mvp_tasks.experiment.leftovers import left_in_bin
 from mvp_tasks.experiment.observation import to_world
 from mvp_tasks.experiment.records import (
@@ -138,12 +138,13 @@ def judge(world: PickWorld, settings: ExperimentSettings, choice: ExecutableChoi
     if truth is None:
         return None
     grasp = choice.grasp
-    target = _object_name(world, truth.object_under(grasp.center_xyz[:2]))
+    under = truth.object_under(grasp.center_xyz[:2])
+    target = _object_name(world, under)
     if not settings.judge_grasps:
         return Judgement(target)
     grasps = truth.grasps()
-    match = match_ground_truth(grasp.center_xyz, grasp.angle_rad, choice.opening_m, grasps)
-    return Judgement(target, match is not None, len(grasps), len(np.unique(grasps.object_index)))
+    why = unmatched_because(grasp.center_xyz, grasp.angle_rad, choice.opening_m, grasps, under)
+    return Judgement(target, why is None, len(grasps), len(np.unique(grasps.object_index)), why)
 
 
 def execute(world: PickWorld, choice: ExecutableChoice) -> tuple[GraspOutcome, Execution]:

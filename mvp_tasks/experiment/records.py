@@ -81,18 +81,20 @@ class Reach:
 @dataclass(frozen=True)
 class Judgement:
     """What the simulator knows of a grasp before it is executed: the object under its centre and,
-    when the grasps are judged, whether it matches one of the pile's ground-truth grasps."""
+    when the grasps are judged, whether it matches one of the pile's ground-truth grasps, and if
+    not, why (``judge.unmatched_because``)."""
 
     target_object: str | None
     grasp_valid: bool | None = None
     ground_truth_grasps: int | None = None
     ground_truth_objects: int | None = None
+    unmatched_because: str | None = None
 
     def to_json(self) -> dict:
         out = {"target_object": self.target_object}
         if self.grasp_valid is not None:
             out.update(grasp_valid=self.grasp_valid, ground_truth_grasps=self.ground_truth_grasps,
-                       ground_truth_objects=self.ground_truth_objects)
+                       ground_truth_objects=self.ground_truth_objects, unmatched_because=self.unmatched_because)
         return out
 
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from mvp_tasks.experiment.judge import match_ground_truth, wall_margin_m
+from mvp_tasks.experiment.judge import match_ground_truth, unmatched_because, wall_margin_m
 from mvp_tasks.experiment.metrics import diagnose
 from mvp_tasks.perception.train.labels import WorldGrasps
 
@@ -41,6 +41,21 @@ def test_match_needs_centre_angle_and_opening():
 def test_match_takes_the_nearest_of_several():
     truth = _truth([(0.0, 0.0), (0.004, 0.0), (0.009, 0.0)], [0.0, 0.0, 0.0], [0.02, 0.02, 0.02])
     assert match_ground_truth((0.005, 0.0), 0.0, 0.04, truth) == 1
+
+
+def test_an_unmatched_grasp_says_which_test_no_ground_truth_grasp_passed():
+    truth = _truth([(0.0, 0.0), (0.05, 0.05)], [10.0, 90.0], [0.03, 0.05])  # objects 0 and 1
+
+    def why(xy, angle_deg, opening, target):
+        return unmatched_because(xy, math.radians(angle_deg), opening, truth, target)
+
+    assert why((0.006, -0.006), 35, 0.05, 0) is None  # a match: nothing to explain
+    assert why((0.1, 0.1), 0, 0.05, None) == "no_object"
+    assert why((0.1, 0.1), 0, 0.05, 2) == "object_unlabelled"
+    assert why((0.011, 0.0), 10, 0.05, 0) == "offset"
+    assert why((0.0, 0.0), 45, 0.05, 0) == "angle"
+    assert why((0.0, 0.0), 10, 0.029, 0) == "opening"
+    assert why((0.05, 0.05), 90, 0.05, 0) is None  # on object 1's grasp, whatever lies under it
 
 
 def _record(reason, margin=None, target="obj", valid=None):
