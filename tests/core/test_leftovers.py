@@ -52,6 +52,10 @@ class Map:
         return np.full(self.spec.shape, np.nan)
 
 
+#: The hand-made candidates run past the 30 cm bin's walls (x up to 0.34): none is a bare cell here.
+EVERY_CELL = ExperimentSettings(skip_bare_cells=False)
+
+
 def _world(xs, lies=None):
     bins = SimpleNamespace(object_count=4, object_name=lambda i: f"obj{i:02d}_household_box_00{i}",
                            object_lies=lambda: lies or {})
@@ -60,13 +64,13 @@ def _world(xs, lies=None):
 
 def test_an_object_is_covered_by_an_executable_candidate_over_it_checked_once():
     world = _world([0.11, 0.12, 0.13, 0.21, -0.05, 0.31, 0.34])
-    assert covered_objects(world, ExperimentSettings(), {1, 2, 3}) == {1, 3}
+    assert covered_objects(world, EVERY_CELL, {1, 2, 3}) == {1, 3}
     # object 1: 0.11 is not executable, 0.12 is, 0.13 is then skipped; 2 never is; 3: 0.34 after 0.31
     assert world.arm.checked == [0.11, 0.12, 0.21, 0.31, 0.34]
 
 
 def test_left_in_bin_names_kind_lie_and_cover():
     world = _world([0.12, 0.21], lies={"obj01_household_box_001": "wall", "obj02_household_box_002": "corner"})
-    assert left_in_bin(world, ExperimentSettings()) == {
+    assert left_in_bin(world, EVERY_CELL) == {
         "obj01_household_box_001": {"kind": "box", "lies": "wall", "covered": True},
         "obj02_household_box_002": {"kind": "box", "lies": "corner", "covered": False}}
