@@ -10,6 +10,7 @@ import numpy as np
 
 from mvp_tasks.datatypes import PUSH_STATUSES, PUSH_WAYS
 from mvp_tasks.experiment.archive import RunFiles, load_runs
+from mvp_tasks.experiment.judge import UNMATCHED_REASONS
 from mvp_tasks.experiment.losses import ROUTES, pile_losses
 from mvp_tasks.experiment.metrics import (
     ATTEMPT_REASONS,
@@ -305,6 +306,40 @@ def _material_lines(runs: list[Run]) -> list[str]:
     return lines
 
 
+def judge_miss_rows(runs: list[Run]) -> list[dict]:
+    """Per row whose judged records say why an invalid grasp matched no ground-truth grasp
+    (``unmatched_because``): the invalid grasps, and by each reason
+    (``judge.UNMATCHED_REASONS``) how many there were (``<reason>``) and succeeded
+    (``<reason>_succeeded``)."""
+    rows = []
+    for run in runs:
+        invalid = [r for r in run.records if is_grasp_attempt(r) and r.get("grasp_valid") is False]
+        if not invalid or any("unmatched_because" not in r for r in invalid):
+            continue
+        row = {"configuration": run.label, "invalid": len(invalid),
+               "succeeded": sum(bool(r["success"]) for r in invalid)}
+        for why in UNMATCHED_REASONS:
+            these = [r for r in invalid if r["unmatched_because"] == why]
+            row[why], row[f"{why}_succeeded"] = len(these), sum(bool(r["success"]) for r in these)
+        rows.append(row)
+    return rows
+
+
+def _judge_miss_lines(runs: list[Run]) -> list[str]:
+    rows = judge_miss_rows(runs)
+    if not rows:
+        return []
+    lines = ["", "**Why grasps were judged invalid** (the first that holds: no object under the centre; that "
+             "object has no ground-truth grasp; none within 1 cm; none of those at the angle; none of those fits "
+             "the opening; each cell: succeeded of all):", "",
+             "| Configuration | Invalid | Succeeded | " + " | ".join(w.replace("_", " ") for w in UNMATCHED_REASONS)
+             + " |", "|---|---:|---:|" + "---:|" * len(UNMATCHED_REASONS)]
+    for r in rows:
+        cells = [f"{r[f'{w}_succeeded']} of {r[w]}" for w in UNMATCHED_REASONS]
+        lines.append(f"| {r['configuration']} | {r['invalid']} | {r['succeeded']} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def push_rows(runs: list[Run]) -> list[dict]:
     """Per row that pushed (``experiment.recovery=push``): its pushes, how they ended and why they
     went the way they went, how far their target moved (median), their mean time, and the grasp
@@ -472,8 +507,8 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
         cells += [str(d["judged"]), _fmt(d["grasp_valid_pct"]), _fmt(d["valid_but_failed_pct"]),
                   _fmt(d["executable_valid_but_failed_pct"]), _fmt(d["invalid_but_succeeded_pct"]), _fmt(d["executable_pct"]), _fmt(d["executable_success_pct"])]
         lines.append(f"| {r['configuration']} | " + " | ".join(cells) + " |")
-    lines += (_fate_lines(runs) + _loss_lines(runs) + _left_lines(runs) + _material_lines(runs) + _push_lines(runs)
-              + _cost_lines(runs))
+    lines += (_fate_lines(runs) + _loss_lines(runs) + _left_lines(runs) + _material_lines(runs)
+              + _judge_miss_lines(runs) + _push_lines(runs) + _cost_lines(runs))
     write_csv(out_dir / "fates.csv", FATE_COLUMNS, fate_rows(runs))
     md_path.write_text("\n".join(lines) + "\n")
     return md_path, csv_path

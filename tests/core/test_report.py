@@ -402,3 +402,20 @@ def test_the_papers_mvp_rows_are_mvp_with_the_detector_and_no_push():
     assert not RowKey.mvp(0.2, perception="oracle").is_paper_mvp
     assert not RowKey.mvp(0.2, recovery="push").is_paper_mvp
     assert not RowKey.single_view().is_paper_mvp and not RowKey("MVPPolicy").is_paper_mvp
+
+
+def test_invalid_grasps_are_counted_by_why_they_matched_no_ground_truth_grasp(tmp_path):
+    from mvp_tasks.experiment.report import judge_miss_rows, write_table
+
+    run = _run("/o/sv", [0, 1])  # attempt 0 of each pile succeeds, attempt 1 misses
+    for r, valid, why in zip(run.records, (False, False, True, False), ("object_unlabelled", "offset", None, "offset")):
+        r.update(grasp_valid=valid, unmatched_because=why)
+    (row,) = judge_miss_rows([run])
+    assert (row["invalid"], row["succeeded"]) == (3, 1)
+    assert (row["object_unlabelled"], row["object_unlabelled_succeeded"], row["offset"], row["offset_succeeded"]) == (
+        1, 1, 2, 0)
+    assert row["angle"] == row["opening"] == row["no_object"] == 0
+    md, _ = write_table([run], tmp_path)
+    assert "| Single viewpoint | 3 | 1 | 0 of 0 | 1 of 1 | 0 of 2 | 0 of 0 | 0 of 0 |" in md.read_text()
+    del run.records[1]["unmatched_because"]  # records judged before the field: no table
+    assert judge_miss_rows([run]) == []
