@@ -10,7 +10,8 @@ An attempt is three steps:
 3. **execute**: the arm executes that choice as it is; a failed grasp goes into the failure map.
    With ``recovery="push"`` (beyond the paper), a choice the hand cannot execute, or one where
    the last attempts failed, is pushed free instead (``arm.push_planning``), and so is the
-   highest object seen when the map has no cell to pick, when the hand clears a push: a record of its own (``PUSHED``), its time added to the next attempt's.
+   highest object seen when the map has no cell to pick, when the hand clears a push: a record
+   of its own (``PUSHED``), its time added to the next attempt's.
 
 A pile ends when the bin is empty, after ``max_attempts`` attempts or
 ``max_consecutive_failures`` failures in a row (the paper: until the bin is empty); without
@@ -117,11 +118,11 @@ def observe(world: PickWorld, video=None) -> None:
         video.add(world.env, frame)
 
 
-def choose(world: PickWorld, settings: ExperimentSettings) -> tuple[ExecutableChoice | None, NotExecuted | None]:
-    """Step 2: the choice to execute, or (the best choice or None, why nothing is executed)."""
-    grasp_map = world.grasp_map
-    field = world.arm.height_field(grasp_map.mean_height(), grasp_map.spec)
-    choice = world.arm.choose_grasp(settings.candidates_of(grasp_map, field), field,
+def choose(world: PickWorld, settings: ExperimentSettings, field: HeightField
+           ) -> tuple[ExecutableChoice | None, NotExecuted | None]:
+    """Step 2: the choice to execute over ``field`` (the map's observed surface), or (the best
+    choice or None, why nothing is executed)."""
+    choice = world.arm.choose_grasp(settings.candidates_of(world.grasp_map, field), field,
                                     settings.grasp_depth_m, settings.min_grip_depth_m)
     if choice is None:
         return None, NotExecuted.NO_CELL
@@ -212,10 +213,10 @@ def run_attempt(world: PickWorld, settings: ExperimentSettings, key: AttemptKey,
     wall_start, cpu_start = time.perf_counter(), time.process_time()
     fates_before = world.bins.object_fates()
     path = reach(world, settings, video)
-    choice, not_executed = choose(world, settings)
+    field = world.arm.height_field(world.grasp_map.mean_height(), world.grasp_map.spec)
+    choice, not_executed = choose(world, settings, field)
     chosen_push = None
     if settings.recovery == "push":
-        field = world.arm.height_field(world.grasp_map.mean_height(), world.grasp_map.spec)
         target = push_target(settings, choice, history, field)
         chosen_push = None if target is None else world.arm.choose_push(field, target, settings.push_distance_m)
     pushed_before = float(history[-1]["push"]["time_s"]) if history and history[-1]["reason"] == PUSHED else 0.0
