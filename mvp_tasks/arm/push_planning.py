@@ -22,6 +22,8 @@ may touch it, since they do the pushing. numpy only.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from mvp_tasks.arm.clearance import HandShape, lowest_tcp_height
@@ -87,7 +89,7 @@ def choose_push(hand: HandShape, field: HeightField, xy, distance_m: float, pres
     """The push that frees the object whose observed top is at ``xy`` (see the module), or None
     when nothing was seen there or the hand clears none of the directions. The fingertips (the
     fingers' lowest point) are asked to go ``press_m`` below the observed top, the TCP never
-    below ``min_tcp_height_m``; they come down at ``xy`` or up to :data:`START_OFFSETS_M` ahead
+    below ``min_tcp_height_m`` nor where the hand would come within ``fixture_clearance_m`` of the floor; they come down at ``xy`` or up to :data:`START_OFFSETS_M` ahead
     of it, where the observed top is still within ``press_m`` of it (on the same object, away
     from the wall behind it); each direction is tried at the two yaws that put the finger axis
     across it, the hand closed to ``opening_m``."""
@@ -95,7 +97,9 @@ def choose_push(hand: HandShape, field: HeightField, xy, distance_m: float, pres
     top = float(field.surface_at(xy[None])[0])
     if not np.isfinite(top):
         return None
-    tcp_z = max(top - press_m - float(np.min(hand.finger_dz)), min_tcp_height_m)
+    over_floor = push_clearance_height(hand, replace(field, heights_m=None, grid=None), field.bin_center_xy, 0.0,
+                                       opening_m, fixture_clearance_m)  # the fingertips' least height
+    tcp_z = max(top - press_m - float(np.min(hand.finger_dz)), min_tcp_height_m, over_floor)
     preferred, why = preferred_direction(field, xy, near_wall_m)
     steps = np.linspace(0.0, distance_m, max(2, int(np.ceil(distance_m / step_m)) + 1))
     for turn in np.radians(TURNS_DEG):

@@ -70,6 +70,15 @@ def test_the_clearance_lets_the_fingers_touch_the_surface_but_not_the_walls_or_t
     assert push_clearance_height(hand, under_palm, (0.0, 0.0), 0.0, 0.0) == pytest.approx(0.12 - 0.058)
 
 
+def test_a_flat_object_or_one_seen_through_is_pushed_as_low_as_the_fingers_clear_the_floor():
+    hand = _hand(opening=0.0)
+    over_floor = 0.005 - hand.finger_dz.min()  # the fingertips 5 mm over the floor
+    for top in (0.008, 0.0):  # a flat object; the floor seen through a transparent one
+        push = choose_push(hand, _field(_heights((0.12, 0.0, 0.025, top))), (0.12, 0.0), 0.08, PRESS, 0.0, 0.012)
+        assert push is not None and push.why == "wall"
+        assert push.tcp_z_m == pytest.approx(max(over_floor, 0.012))  # not down to top - press, into the floor
+
+
 def test_no_push_where_the_palm_would_strike_every_way_or_nothing_was_seen():
     hand = _hand(opening=0.0)
     walled_in = _field(_ring_of_towers())
