@@ -49,6 +49,21 @@ def _rays(K_bytes: bytes, shape: tuple[int, int], crop) -> np.ndarray:
     return np.ascontiguousarray(rays.reshape(-1, 3), dtype=np.float32)
 
 
+def floor_rays(frame: WristFrame, maps: GraspMaps) -> tuple[np.ndarray, np.ndarray]:
+    """Where every prediction pixel's ray meets the floor plane z = 0, (N, 2) world xy (NaN for a ray
+    that does not go down), and whether the pixel's depth was invalid, (N,) bool: what
+    ``mapping.missing_depth.MissingDepthMap.add_view`` takes."""
+    K = np.ascontiguousarray(frame.K, dtype=np.float64)
+    crop = maps.crop if isinstance(maps, CroppedGraspMaps) else None
+    invalid = ~maps.valid if crop is not None else ~np.isfinite(frame.depth_m)
+    rays = _rays(K.tobytes(), maps.quality.shape, crop).astype(np.float64)
+    R, t = frame.cam_to_world[:3, :3], frame.cam_to_world[:3, 3]
+    down = rays @ R.T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(down[:, 2] < 0, -t[2] / down[:, 2], np.nan)
+    return t[:2] + down[:, :2] * s[:, None], np.asarray(invalid).reshape(-1)
+
+
 def to_world(frame: WristFrame, maps: GraspMaps) -> WorldObservation:
     """World observations of every prediction pixel.
 
