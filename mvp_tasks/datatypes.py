@@ -259,8 +259,11 @@ class ExecutableChoice:
     its place among the candidates (0: the best); ``tcp_xyz``: where the TCP is asked to go
     (``grasp_depth_m`` below that surface); ``opening_m``: the fingers' opening; ``yaws``: both
     equivalent yaws at that opening, each with its raise, in the order (``angle_rad``,
-    ``angle_rad + pi``); ``executable``: whether the fingertips, raised that far, still grip.
-    The arm executes it as it is; of the two yaws it takes the one with the least raise, then the
+    ``angle_rad + pi``); ``executable``: whether the fingertips, raised that far, still grip;
+    ``source``: where the grasp came from, the grid map's cells (``"map"``) or a blob of missing
+    depth (``"missing_depth"``, ``mapping.missing_depth``); ``pregrasp_z_m``: when set, the
+    pre-grasp is at least this high (a grasp of an object the camera cannot see comes down from
+    above it), else ``pregrasp_height_m`` over the grasp. The arm executes it as it is; of the two yaws it takes the one with the least raise, then the
     shorter motion, or the other when the IK cannot reach the first (the clearance knows
     nothing of the arm's joints).
     """
@@ -271,6 +274,8 @@ class ExecutableChoice:
     opening_m: float
     yaws: tuple[YawOption, ...]
     executable: bool
+    source: str = "map"
+    pregrasp_z_m: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "tcp_xyz", np.asarray(self.tcp_xyz, dtype=np.float64).reshape(3))
@@ -324,7 +329,8 @@ PUSH_WAYS = ("wall", "corner", "neighbour", "open")
 class PushChoice:
     """A push as the arm executes it: the fingertips come down at ``start_xy`` with the TCP at
     ``tcp_z_m`` (lower if nothing stops them sooner), the finger axis at ``yaw_rad``, and drag
-    ``distance_m`` along the unit ``direction_xy``; ``why``: one of :data:`PUSH_WAYS` (``arm.push_planning``)."""
+    ``distance_m`` along the unit ``direction_xy``; ``why``: one of :data:`PUSH_WAYS` (``arm.push_planning``);
+    ``pregrasp_z_m``: as ``ExecutableChoice``'s, the TCP's least height above the push."""
 
     start_xy: np.ndarray
     direction_xy: np.ndarray
@@ -332,6 +338,7 @@ class PushChoice:
     tcp_z_m: float
     yaw_rad: float
     why: str
+    pregrasp_z_m: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "start_xy", np.asarray(self.start_xy, dtype=np.float64).reshape(2))
@@ -348,7 +355,7 @@ class PushChoice:
     def to_json(self) -> dict:
         return {"start_xy": np.round(self.start_xy, 4).tolist(), "direction_xy": np.round(self.direction_xy, 4).tolist(),
                 "distance_m": self.distance_m, "tcp_z_m": round(self.tcp_z_m, 4), "yaw_rad": round(self.yaw_rad, 4),
-                "why": self.why}
+                "why": self.why, **({} if self.pregrasp_z_m is None else {"pregrasp_z_m": self.pregrasp_z_m})}
 
 
 #: Every way a push can end (``PushOutcome.status``): its drag done, or stopped.

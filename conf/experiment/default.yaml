@@ -21,3 +21,4 @@ recovery: none                # none: the paper's protocol; push: drag an object
 push_distance_m: 0.08         # ... how far a push drags it
 push_after_failures: 2        # ... also push after this many failures in a row within push_failure_radius_m of the chosen grasp
 push_failure_radius_m: 0.03
+grasp_missing_depth: false    # true: with no cell to pick (or none executable), grasp where the camera's depth keeps coming back invalid (an object it cannot see; beyond the paper)

@@ -39,7 +39,8 @@ class Grasping:
         return np.stack([np.cross(y, z), y, z], axis=1)
 
     def _plan(self, choice: ExecutableChoice):
-        """Joint paths to the pre-grasp and down to the grasp, or None when no yaw is reachable.
+        """Joint paths to the pre-grasp (``pregrasp_height_m`` over the grasp, at least
+        ``choice.pregrasp_z_m``) and down to the grasp, or None when no yaw is reachable.
 
         Of the choice's yaws it keeps the one that needs the least raise, then the shorter motion;
         IK keeps joint 7 inside its limits, so at least one of them usually fits. Returns
@@ -52,7 +53,7 @@ class Grasping:
             T_grasp[:3, 3] = choice.tcp_xyz
             T_grasp[2, 3] += option.raised_m
             T_pre = T_grasp.copy()
-            T_pre[2, 3] += self.pregrasp_height_m
+            T_pre[2, 3] = max(T_pre[2, 3] + self.pregrasp_height_m, choice.pregrasp_z_m or 0.0)
             q0 = self._q_full(self._q_cmd)
             to_pre, r1 = self._ik_tcp.solve_path(
                 interpolate_poses(self._ik_tcp.forward(q0), T_pre, PATH_STEP_M, PATH_STEP_RAD), q0)

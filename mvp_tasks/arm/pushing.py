@@ -24,7 +24,7 @@ class Pushing:
                            self.min_tcp_height_m, self.wall_clearance_m)
 
     def push(self, choice: PushChoice) -> PushOutcome:
-        """Above ``choice.start_xy`` at the pre-grasp height, close, down (stopping where the
+        """Above ``choice.start_xy`` at the pre-grasp height (at least ``choice.pregrasp_z_m``), close, down (stopping where the
         fingertips press on an object), drag ``choice.distance_m`` ``push_press_m`` lower than
         that (or at ``choice.tcp_z_m``, which lies that far into the observed top), then straight
         up to the lift height; never raises for a failure. ``touched``: the descent stopped on an
@@ -36,7 +36,7 @@ class Pushing:
         T_push[:3, :3] = self.tcp_rotation(choice.yaw_rad)
         T_push[:3, 3] = [*choice.start_xy, choice.tcp_z_m]
         T_pre = T_push.copy()
-        T_pre[2, 3] += self.pregrasp_height_m
+        T_pre[2, 3] = max(T_pre[2, 3] + self.pregrasp_height_m, choice.pregrasp_z_m or 0.0)
         to_pre = self._line(self._ik_tcp, T_pre)
         if to_pre is None:
             return self._push_outcome("unreachable", "no IK path to above the push")

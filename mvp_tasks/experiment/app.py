@@ -51,6 +51,7 @@ def build(cfg: DictConfig, predictor=None):
     import torch
 
     from mvp_tasks.experiment.pick_loop import PickWorld
+    from mvp_tasks.mapping.missing_depth import MissingDepthMap
     from mvp_tasks.tasks.ground_truth import SceneGroundTruth
 
     settings = _instantiate(cfg, "experiment")
@@ -72,8 +73,10 @@ def build(cfg: DictConfig, predictor=None):
     truth.attach(env)
     arm = _instantiate(cfg, "arm", env=env)
     truth.use_rule(arm.execution_rule(settings.grasp_depth_m, settings.min_grip_depth_m))
+    missing_depth = (MissingDepthMap(grasp_map.spec, inner_half_m=env.unwrapped.BIN_INNER_M / 2)
+                     if settings.grasp_missing_depth else None)
     world = PickWorld(env=env, bins=env.unwrapped, camera=env.unwrapped, arm=arm, predictor=predictor,
-                      grasp_map=grasp_map, policy=policy, ground_truth=truth)
+                      grasp_map=grasp_map, policy=policy, ground_truth=truth, missing_depth=missing_depth)
     return world, settings
 
 

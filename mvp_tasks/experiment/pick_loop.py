@@ -11,7 +11,10 @@ An attempt is three steps:
    With ``recovery="push"`` (beyond the paper), a choice the hand cannot execute, or one where
    the last attempts failed, is pushed free instead (``arm.push_planning``), and so is the
    highest object seen when the map has no cell to pick, when the hand clears a push: a record
-   of its own (``PUSHED``), its time added to the next attempt's.
+   of its own (``PUSHED``), its time added to the next attempt's. With ``grasp_missing_depth``
+   (beyond the paper), where the camera's depth kept coming back invalid (``mapping.missing_depth``)
+   an object it cannot see is grasped blind, when the map has no cell to pick or none the hand
+   can execute.
 
 A pile ends when the bin is empty, after ``max_attempts`` attempts or
 ``max_consecutive_failures`` failures in a row (the paper: until the bin is empty); without
@@ -33,10 +36,10 @@ import gymnasium as gym
 import numpy as np
 
 from mvp_tasks.arm.push_planning import highest_top
-from mvp_tasks.datatypes import ExecutableChoice, GraspOutcome, HeightField, PushChoice
+from mvp_tasks.datatypes import ExecutableChoice, Grasp, GraspOutcome, HeightField, PushChoice
 from mvp_tasks.experiment.judge import unmatched_because, wall_margin_m
 from mvp_tasks.experiment.leftovers import left_in_bin
-from mvp_tasks.experiment.observation import to_world
+from mvp_tasks.experiment.observation import floor_rays, to_world
 from mvp_tasks.experiment.records import (
     NO_GRASP,
     PUSHED,
@@ -62,18 +65,25 @@ from mvp_tasks.interfaces import (
     ViewpointPolicy,
     WristCamera,
 )
+from mvp_tasks.mapping.missing_depth import MissingDepthMap
 from mvp_tasks.tasks.ground_truth import SceneGroundTruth
 
 __all__ = ["ExperimentSettings", "PickWorld", "run_attempt", "run_experiment", "run_pile"]
 
 log = logging.getLogger(__name__)
 
+#: A blob of missing depth is grasped across its narrowest extent, or else turned by this much at a time.
+UNSEEN_TURN_DEG = 30.0
+#: ... from a pre-grasp this high over the floor, above the tallest object the world holds (its height is unknown).
+UNSEEN_PREGRASP_Z_M = 0.12
+
 
 @dataclass
 class PickWorld:
     """Everything one attempt touches: the env (reset per pile), what the loop asks of its bins and
     its wrist camera (both ``env.unwrapped`` in simulation), the four plugins and the
-    simulator's ground truth (the object under each grasp, and the judge's grasps)."""
+    simulator's ground truth (the object under each grasp, and the judge's grasps); with
+    ``experiment.grasp_missing_depth``, the map of where the depth came back invalid."""
 
     env: gym.Env
     bins: PickBins
@@ -83,12 +93,15 @@ class PickWorld:
     grasp_map: GraspMap
     policy: ViewpointPolicy
     ground_truth: SceneGroundTruth | None = None
+    missing_depth: MissingDepthMap | None = None
 
 
 def reach(world: PickWorld, settings: ExperimentSettings, video=None) -> Reach:
     """Step 1: from the start, observe and follow the policy until it stops (or the arm cannot follow)."""
     arm, grasp_map, policy = world.arm, world.grasp_map, world.policy
     grasp_map.reset()
+    if world.missing_depth is not None:
+        world.missing_depth.reset()
     arm.move_to_start()
     policy.reset(arm.camera_xyz)
     trajectory = []
@@ -112,8 +125,11 @@ def reach(world: PickWorld, settings: ExperimentSettings, video=None) -> Reach:
 def observe(world: PickWorld, video=None) -> None:
     """One view: read a wrist frame, predict grasps on it and add them to the grasp map."""
     frame = world.camera.read_wrist_frame()
-    obs = to_world(frame, world.predictor.predict(frame.depth_m, frame.K))
+    maps = world.predictor.predict(frame.depth_m, frame.K)
+    obs = to_world(frame, maps)
     world.grasp_map.add_observation(obs.points_xyz, obs.quality, obs.angle_rad, obs.width_m)
+    if world.missing_depth is not None:
+        world.missing_depth.add_view(*floor_rays(frame, maps))
     if video is not None:
         video.add(world.env, frame)
 
@@ -121,9 +137,14 @@ def observe(world: PickWorld, video=None) -> None:
 def choose(world: PickWorld, settings: ExperimentSettings, field: HeightField
            ) -> tuple[ExecutableChoice | None, NotExecuted | None]:
     """Step 2: the choice to execute over ``field`` (the map's observed surface), or (the best
-    choice or None, why nothing is executed)."""
+    choice or None, why nothing is executed). With a map of missing depth, a grasp of an object
+    the camera cannot see (:func:`unseen_choice`) replaces no choice, and replaces one the hand
+    cannot execute when the hand can execute it."""
     choice = world.arm.choose_grasp(settings.candidates_of(world.grasp_map, field), field,
                                     settings.grasp_depth_m, settings.min_grip_depth_m)
+    if choice is None or not choice.executable:  # an object the camera cannot see, if it does better
+        unseen = unseen_choice(world, settings, field)
+        choice = unseen if unseen is not None and (choice is None or unseen.executable) else choice
     if choice is None:
         return None, NotExecuted.NO_CELL
     if not choice.executable and not settings.attempt_unexecutable:
@@ -131,6 +152,44 @@ def choose(world: PickWorld, settings: ExperimentSettings, field: HeightField
     if choice.grasp.quality < settings.min_quality:
         return choice, NotExecuted.BELOW_MIN_QUALITY
     return choice, None
+
+
+def unseen_choice(world: PickWorld, settings: ExperimentSettings, field: HeightField) -> ExecutableChoice | None:
+    """The grasp of an object the camera cannot see (``mapping.missing_depth``; None without a
+    blob of missing depth): of the blobs, the widest first, the first grasp the hand can execute
+    over ``field`` and the other blobs (as tall as ``UNSEEN_PREGRASP_Z_M``), else the widest's
+    first, flagged not executable. A blob's grasps lie at its centre, across its narrowest extent
+    and then at every ``UNSEEN_TURN_DEG`` from it, as wide as the blob is there; their
+    surface is put where the fingertips go as low as the floor lets them (the object's height is
+    unknown: the descent, from ``UNSEEN_PREGRASP_Z_M``, stops where the fingers touch it)."""
+    if world.missing_depth is None:
+        return None
+    rule = world.arm.execution_rule(settings.grasp_depth_m, settings.min_grip_depth_m)
+    surface_z = rule.min_tcp_height_m + settings.grasp_depth_m
+    turns = np.radians(np.arange(0.0, 180.0, UNSEEN_TURN_DEG))
+    blobs = world.missing_depth.blobs()
+    fallback = None
+    for k, blob in enumerate(blobs):
+        grasps = [Grasp(np.r_[blob.center_xy, surface_z], blob.angle_rad + t, blob.extent_m(blob.angle_rad + t),
+                        blob.missing_share) for t in turns]
+        around = _with_unseen(field, blobs[:k] + blobs[k + 1:], UNSEEN_PREGRASP_Z_M)
+        choice = world.arm.choose_grasp(grasps, around, settings.grasp_depth_m, settings.min_grip_depth_m)
+        choice = replace(choice, source="missing_depth", pregrasp_z_m=UNSEEN_PREGRASP_Z_M)
+        if choice.executable:
+            return choice
+        fallback = fallback or choice
+    return fallback
+
+
+def _with_unseen(field: HeightField, blobs: list, height_m: float) -> HeightField:
+    """``field`` with the cells of ``blobs`` (``UnseenBlob``) raised to ``height_m``: objects of unknown height."""
+    if not blobs or field.heights_m is None:
+        return field
+    heights = field.heights_m.copy()
+    for blob in blobs:
+        i, j = field.grid.cell_of(blob.cells_xy).T
+        heights[i, j] = np.fmax(heights[i, j], height_m)
+    return replace(field, heights_m=heights)
 
 
 def judge(world: PickWorld, settings: ExperimentSettings, choice: ExecutableChoice) -> Judgement | None:
@@ -157,7 +216,7 @@ def execute(world: PickWorld, choice: ExecutableChoice) -> tuple[GraspOutcome, E
     cell = grasp_map.spec.cell_of(grasp.center_xyz)
     observations = int(grasp_map.observation_count[tuple(cell)]) if grasp_map.spec.contains(cell) else 0
     execution = Execution(
-        grasp_observations=observations, candidate_rank=choice.rank, executable=choice.executable,
+        source=choice.source, grasp_observations=observations, candidate_rank=choice.rank, executable=choice.executable,
         opening_m=round(choice.opening_m, 4),
         wall_margin_m=round(wall_margin_m(grasp.center_xyz, world.bins.BIN_INNER_M / 2), 4),
         raised_m=round(float(outcome.depth_raised_m), 4), phase=outcome.phase,
@@ -219,6 +278,8 @@ def run_attempt(world: PickWorld, settings: ExperimentSettings, key: AttemptKey,
     if settings.recovery == "push":
         target = push_target(settings, choice, history, field)
         chosen_push = None if target is None else world.arm.choose_push(field, target, settings.push_distance_m)
+        if chosen_push is not None and choice is not None and choice.source == "missing_depth":
+            chosen_push = replace(chosen_push, pregrasp_z_m=UNSEEN_PREGRASP_Z_M)  # the object's top is not seen
     pushed_before = float(history[-1]["push"]["time_s"]) if history and history[-1]["reason"] == PUSHED else 0.0
     if chosen_push is not None:
         grasp, done = (None if choice is None else choice.grasp), push(world, chosen_push)

@@ -100,10 +100,12 @@ class Judgement:
 
 @dataclass(frozen=True)
 class Execution:
-    """How an executed grasp was chosen and how the arm fared: the map's observations in its cell,
-    its rank among the candidates, whether the hand could execute it, the opening, its distance to
-    the nearest wall, the raise, the phase it ended in, what it struck, and what it held."""
+    """How an executed grasp was chosen and how the arm fared: where it came from
+    (``ExecutableChoice.source``), the map's observations in its cell, its rank among the
+    candidates, whether the hand could execute it, the opening, its distance to the nearest wall,
+    the raise, the phase it ended in, what it struck, and what it held."""
 
+    source: str
     grasp_observations: int
     candidate_rank: int
     executable: bool

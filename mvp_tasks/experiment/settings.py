@@ -54,6 +54,10 @@ class ExperimentSettings:
     ``push_after_failures`` attempts failed within ``push_failure_radius_m`` of it, the arm drags
     the object there ``push_distance_m`` instead (``arm.push_planning``), if the hand clears a
     push; never twice in a row. A push is not an attempt; its time counts toward the next one's.
+    ``grasp_missing_depth`` (beyond the paper): when the map has no cell to pick, or none the hand
+    can execute, grasp an object the camera cannot see, where its rays mostly came back invalid
+    (``mapping.missing_depth``; ``pick_loop.unseen_choice``): in the second case only if the hand
+    can execute that grasp.
     """
 
     piles: int = 1
@@ -77,6 +81,7 @@ class ExperimentSettings:
     push_distance_m: float = 0.08
     push_after_failures: int = 2
     push_failure_radius_m: float = 0.03
+    grasp_missing_depth: bool = False
 
     def __post_init__(self) -> None:
         for name in ("piles", "pile_start", "seed", "max_consecutive_failures", "max_reach_steps",
@@ -87,7 +92,8 @@ class ExperimentSettings:
         check_in_range("experiment.min_candidate_quality", self.min_candidate_quality, 0.0, 1.0)
         check_in_range("experiment.grasp_depth_m", self.grasp_depth_m, 0.0, 0.1, "m")
         check_in_range("experiment.min_grip_depth_m", self.min_grip_depth_m, 0.0, 0.1, "m")
-        for name in ("align_wrist", "skip_bare_cells", "attempt_unexecutable", "judge_grasps", "record_video"):
+        for name in ("align_wrist", "skip_bare_cells", "attempt_unexecutable", "judge_grasps", "record_video",
+                     "grasp_missing_depth"):
             check_bool(f"experiment.{name}", getattr(self, name))
         check_choice("experiment.recovery", self.recovery, RECOVERIES)
         check_in_range("experiment.push_distance_m", self.push_distance_m, 0.0, 0.2, "m", low_open=True)

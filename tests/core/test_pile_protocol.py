@@ -7,6 +7,7 @@ import pytest
 
 from mvp_tasks.datatypes import (
     ExecutableChoice,
+    ExecutionRule,
     GraspOutcome,
     GridSpec,
     HeightField,
@@ -14,10 +15,11 @@ from mvp_tasks.datatypes import (
     PushOutcome,
     YawOption,
 )
-from mvp_tasks.experiment.pick_loop import PickWorld, run_pile
+from mvp_tasks.experiment.pick_loop import UNSEEN_PREGRASP_Z_M, PickWorld, run_pile
 from mvp_tasks.experiment.records import NO_GRASP, PUSHED, PileEnd
 from mvp_tasks.experiment.settings import ExperimentSettings
 from mvp_tasks.interfaces import Grasp
+from mvp_tasks.mapping.missing_depth import MissingDepthMap
 
 
 class Env:
@@ -61,30 +63,41 @@ class Bins:
 
 
 class Arm:
-    """Reaches nowhere; its choices are ``executable`` or not, and every grasp succeeds while
-    ``successes`` last (an unexecutable one never does)."""
+    """Reaches nowhere; its choices are ``executable`` or not (with ``has_cell``, one of its own,
+    as the fake map gives no candidates; else the first it is given, ``unseen_executable`` or
+    not, by default as ``executable``), and every grasp succeeds while
+    ``successes`` last (an unexecutable one never does). It keeps what it chose over which field."""
 
     speed_mps, control_period_s, camera_xyz, sim_time_s = 0.1, 0.1, np.array([0.0, 0.0, 0.5]), 1.0
 
     def __init__(self, bins: Bins, executable: bool, has_cell: bool = True, successes: int = 0,
-                 side_effect: tuple[str, int] | None = None, pushable: bool = True):
+                 side_effect: tuple[str, int] | None = None, pushable: bool = True,
+                 unseen_executable: bool | None = None):
         self.bins, self.executable, self.has_cell, self.successes = bins, executable, has_cell, successes
         self.executed, self.side_effect = 0, side_effect  # the first grasp also moves (fate, count) objects
         self.pushable, self.pushes = pushable, 0  # a push, when asked for, is possible; how many were made
+        self.chosen, self.fields = [], []
+        self.unseen_executable = executable if unseen_executable is None else unseen_executable
 
     def reseed(self, seed): pass
     def move_to_start(self): pass
     def yaw_rate_toward(self, angle_rad): return 0.0
     def height_field(self, heights_m=None, grid=None): return HeightField(0.15, 0.1, heights_m=heights_m, grid=grid)
 
+    def execution_rule(self, grasp_depth_m, min_grip_depth_m): return ExecutionRule(grasp_depth_m, min_grip_depth_m)
+
     def choose_grasp(self, candidates, field, grasp_depth_m, min_grip_depth_m):
-        if not self.has_cell:
+        candidates = list(candidates)
+        self.fields.append(field)
+        if not candidates and not self.has_cell:
             return None
-        grasp = Grasp(np.array([0.0, 0.0, 0.02]), 0.0, 0.03, quality=0.8)
-        return ExecutableChoice(grasp, 0, grasp.center_xyz, 0.03, (YawOption(0.0, 0.0),), self.executable)
+        grasp = candidates[0] if candidates else Grasp(np.array([0.0, 0.0, 0.02]), 0.0, 0.03, quality=0.8)
+        executable = self.unseen_executable if candidates else self.executable  # the map gives the fake none
+        return ExecutableChoice(grasp, 0, grasp.center_xyz, 0.03, (YawOption(0.0, 0.0),), executable)
 
     def execute(self, choice):
         self.executed += 1
+        self.chosen.append(choice)
         if self.side_effect is not None and self.executed == 1:
             self.bins.move(*self.side_effect)
         if choice.executable and self.successes > 0:
@@ -134,11 +147,29 @@ class SeenMap(Map):
         return heights
 
 
-def _pile(arm_kwargs: dict, objects: int = 3, grasp_map=None, **settings):
+class SeenThrough(MissingDepthMap):
+    """Half the rays over each of ``discs`` ((x, y, radius) metres) come back invalid in every reach."""
+
+    def __init__(self, *discs):
+        self.discs = discs
+        super().__init__(Map.spec)
+
+    def reset(self):
+        super().reset()
+        g = np.arange(-0.17, 0.17, 0.001) + 0.0005
+        xy = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
+        inside = np.zeros(len(xy), bool)
+        for x, y, r in self.discs:
+            inside |= np.linalg.norm(xy - [x, y], axis=1) <= r
+        self.add_view(xy, inside & (np.arange(len(xy)) % 2 == 0))
+
+
+def _pile(arm_kwargs: dict, objects: int = 3, grasp_map=None, missing_depth=None, **settings):
     bins = Bins(objects)
     arm = Arm(bins, **arm_kwargs)
     world = PickWorld(env=Env(), bins=bins, camera=None, arm=arm, predictor=None,
-                      grasp_map=Map() if grasp_map is None else grasp_map, policy=Policy())
+                      grasp_map=Map() if grasp_map is None else grasp_map, policy=Policy(),
+                      missing_depth=missing_depth)
     records = []
 
     def add(record):
@@ -225,3 +256,42 @@ def test_with_no_cell_to_pick_the_highest_object_seen_is_pushed():
     assert records[0]["grasp"] is None and records[0]["quality"] is None
     _, records, arm = _pile({"executable": True, "has_cell": False}, recovery="push")  # nothing seen
     assert [r["reason"] for r in records] == [NO_GRASP] * 5 and arm.pushes == 0
+
+
+def test_with_no_cell_to_pick_an_object_the_camera_cannot_see_is_grasped_from_above():
+    unseen = SeenThrough((-0.05, 0.04, 0.03))
+    summary, records, arm = _pile({"executable": True, "has_cell": False, "successes": 1}, objects=1,
+                                  missing_depth=unseen, grasp_missing_depth=True)
+    assert summary["end"] == PileEnd.BIN_EMPTY and [r["reason"] for r in records] == ["success"]
+    assert records[0]["source"] == "missing_depth" and records[0]["delivered"] == ["object_0"]
+    (choice,) = arm.chosen
+    assert np.abs(choice.grasp.center_xyz[:2] - [-0.05, 0.04]).max() <= 0.0025
+    assert choice.grasp.width_m == pytest.approx(0.06, abs=0.005) and choice.pregrasp_z_m == UNSEEN_PREGRASP_Z_M
+    assert choice.grasp.center_xyz[2] == pytest.approx(0.012 + 0.01)  # the fingertips as low as the rule lets them
+    _, records, arm = _pile({"executable": True, "has_cell": False}, objects=1, missing_depth=SeenThrough())
+    assert [r["reason"] for r in records] == [NO_GRASP] * 2 and arm.executed == 0  # nothing lost: nothing there
+
+
+def test_the_other_unseen_objects_count_as_tall_and_one_the_hand_cannot_grasp_is_pushed_from_above():
+    unseen = SeenThrough((-0.05, 0.04, 0.03), (0.06, -0.05, 0.025))
+    _, records, arm = _pile({"executable": False, "has_cell": False}, objects=1, missing_depth=unseen,
+                            grasp_missing_depth=True, recovery="push")
+    assert records[0]["reason"] == PUSHED and records[0]["push"]["pregrasp_z_m"] == UNSEEN_PREGRASP_Z_M
+    assert np.abs(np.asarray(records[0]["push"]["start_xy"]) - [-0.05, 0.04]).max() <= 0.0025  # the widest
+    assert records[1]["reason"] == "missed" and records[1]["source"] == "missing_depth"
+    first, second = arm.fields[1:3]  # after the map's: one per blob, the widest's, then the other's
+    spec = Map.spec
+    assert first.heights_m[tuple(spec.cell_of(np.array([0.06, -0.05])))] == UNSEEN_PREGRASP_Z_M
+    assert not first.heights_m[tuple(spec.cell_of(np.array([-0.05, 0.04])))] > 0
+    assert second.heights_m[tuple(spec.cell_of(np.array([-0.05, 0.04])))] == UNSEEN_PREGRASP_Z_M
+
+
+def test_an_unseen_object_the_hand_can_grasp_goes_before_a_seen_one_it_cannot():
+    unseen = SeenThrough((-0.05, 0.04, 0.03))
+    _, records, arm = _pile({"executable": False, "unseen_executable": True, "successes": 1}, objects=2,
+                            missing_depth=unseen)
+    assert records[0]["reason"] == "success" and records[0]["source"] == "missing_depth"
+    _, records, arm = _pile({"executable": False, "unseen_executable": False}, objects=2, missing_depth=unseen)
+    assert records[0]["source"] == "map"  # neither executable: the map's, tried anyway under the protocol
+    _, records, arm = _pile({"executable": True, "unseen_executable": True}, objects=2, missing_depth=unseen)
+    assert {r["source"] for r in records} == {"map"}  # the map's executable grasp first

@@ -43,7 +43,7 @@ def test_a_no_grasp_record_has_no_execution_fields(tmp_path):
 
 
 def test_an_executed_record_lists_the_judgement_then_the_outcome_then_the_execution(tmp_path):
-    execution = Execution(grasp_observations=40, candidate_rank=0, executable=True, opening_m=0.05,
+    execution = Execution(source="map", grasp_observations=40, candidate_rank=0, executable=True, opening_m=0.05,
                           wall_margin_m=0.03, raised_m=0.0, phase="release", struck_link=None, struck_fixture=None,
                           peak_fixture_force_n=0.0, held_object="mug_3")
     record = AttemptRecord(KEY, REACH, True, "success", 9.0, 5.0, 0.9, 0.2,
@@ -51,6 +51,7 @@ def test_an_executed_record_lists_the_judgement_then_the_outcome_then_the_execut
                            Judgement("mug_3", True, 120, 9), execution, wall_time_s=3.0)
     line = _line(record, tmp_path)
     assert list(line)[7:11] == ["target_object", "grasp_valid", "ground_truth_grasps", "ground_truth_objects"]
+    assert list(line)[19:21] == ["source", "grasp_observations"]  # the execution, after the grasp
     assert list(line)[-8:] == ["peak_fixture_force_n", "detail", "held_object", "delivered", "escaped", "moved",
                                "wall_time_s", "cpu_time_s"]
     assert line["grasp"] == {"center_xyz": [0.01, 0.02, 0.03], "angle_rad": 1.0, "width_m": 0.04}

@@ -155,3 +155,23 @@ def test_two_shards_of_a_row_merge_to_the_unsharded_run(tmp_path):
     assert {r["pile"] for r in merged.records} == {0, 1}
     assert comparable(merged.records) == comparable(whole.records)
     assert merged.piles == whole.piles and merged.summary == whole.summary
+
+
+def test_a_transparent_object_the_map_never_sees_is_grasped_where_its_depth_goes_missing(tmp_path):
+    lone = ["task.num_adversarial=0", "objects.transparent_share=1.0", "objects.black_share=0.0",
+            "controller=single_view", "experiment.max_attempts=1"]
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("config", overrides=["task.num_objects=1", "experiment.piles=1", f"output_dir={tmp_path}",
+                                           *lone, "experiment.grasp_missing_depth=true"])
+    run(cfg)
+    (record,) = read_results(tmp_path / "results.jsonl")
+    (pile,) = read_results(tmp_path / "piles.jsonl")
+    assert set(pile["materials"].values()) == {"transparent"}
+    assert record["reason"] != "no_grasp" and record["source"] == "missing_depth"
+    assert record["target_object"] == next(iter(pile["materials"]))  # the grasp's centre lies over it
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("config", overrides=["task.num_objects=1", "experiment.piles=1",
+                                           f"output_dir={tmp_path / 'without'}", *lone])
+    run(cfg)
+    (record,) = read_results(tmp_path / "without" / "results.jsonl")
+    assert record["reason"] == "no_grasp" and record["detail"] == "no cell the map may pick"
