@@ -380,6 +380,40 @@ def _push_lines(runs: list[Run]) -> list[str]:
     return lines
 
 
+def unseen_rows(runs: list[Run]) -> list[dict]:
+    """Per row that grasped where the depth went missing (``experiment.grasp_missing_depth``): those
+    attempts, how many the hand could execute and succeeded, and what lay under their centres: an
+    object of each material (``target_object``, by the pile's ``materials``) or nothing."""
+    rows = []
+    for run in runs:
+        unseen = [r for r in run.records if is_grasp_attempt(r) and r.get("source") == "missing_depth"]
+        if not unseen:
+            continue
+        of_pile = {p["pile"]: p.get("materials", {}) for p in run.piles}
+        under = [of_pile.get(r["pile"], {}).get(r.get("target_object"), "nothing") for r in unseen]
+        rows.append({"configuration": run.label, "attempts": len(unseen),
+                     "executable": sum(bool(r.get("executable")) for r in unseen),
+                     "successes": sum(bool(r["success"]) for r in unseen),
+                     **{f"on_{m}": under.count(m) for m in (*MATERIALS, "nothing")}})
+    return rows
+
+
+def _unseen_lines(runs: list[Run]) -> list[str]:
+    rows = unseen_rows(runs)
+    if not rows:
+        return []
+    lines = ["", "**Grasps where the depth went missing** (beyond the paper: with no cell to pick, the largest "
+             "blob of the floor where the camera's rays kept coming back invalid, grasped blind; what lay under "
+             "the grasp's centre):", "",
+             "| Configuration | Attempts | Executable | Success (%) | " + " | ".join(f"on {m}" for m in MATERIALS)
+             + " | on nothing |", "|---|---:|---:|---:|" + "---:|" * (len(MATERIALS) + 1)]
+    for r in rows:
+        lines.append(f"| {r['configuration']} | {r['attempts']} | {r['executable']} | "
+                     f"{share_pct(r['successes'], r['attempts'])} | "
+                     + " | ".join(str(r[f"on_{m}"]) for m in (*MATERIALS, "nothing")) + " |")
+    return lines
+
+
 def loss_rows(runs: list[Run]) -> list[dict]:
     """Per row whose records trace every move (``moved``): the objects its finished piles ended
     with out of both bins, by how they left the bins (``losses.Route``), and how many of them were
@@ -508,7 +542,7 @@ def write_table(runs: list[Run], out_dir: Path) -> tuple[Path, Path]:
                   _fmt(d["executable_valid_but_failed_pct"]), _fmt(d["invalid_but_succeeded_pct"]), _fmt(d["executable_pct"]), _fmt(d["executable_success_pct"])]
         lines.append(f"| {r['configuration']} | " + " | ".join(cells) + " |")
     lines += (_fate_lines(runs) + _loss_lines(runs) + _left_lines(runs) + _material_lines(runs)
-              + _judge_miss_lines(runs) + _push_lines(runs) + _cost_lines(runs))
+              + _judge_miss_lines(runs) + _push_lines(runs) + _unseen_lines(runs) + _cost_lines(runs))
     write_csv(out_dir / "fates.csv", FATE_COLUMNS, fate_rows(runs))
     md_path.write_text("\n".join(lines) + "\n")
     return md_path, csv_path

@@ -5,6 +5,8 @@ its label (display text only) and its place in the table.
     RowKey.mvp(0.2).label      # 'MVP, gamma = 0.2'
     RowKey.mvp(0.2, recovery="push").label
                                # 'MVP, gamma = 0.2 + push'
+    RowKey.mvp(0.2, recovery="push", missing_depth=True).label
+                               # 'MVP, gamma = 0.2 + push + missing depth'
     RowKey.single_view(perception="oracle", variant=GRID_MAP).label
                                # 'Single viewpoint, grid map, oracle perception'
 
@@ -42,6 +44,7 @@ class RowKey:
     variant: str | None = None  #: ``GRID_MAP``: the single view grasped from the grid map
     perception: str = "ggcnn"  #: ``"ggcnn"``, ``"oracle"`` or another detector's class name
     recovery: str = "none"  #: ``experiment.recovery``: ``"push"`` rows are beyond the paper
+    missing_depth: bool = False  #: ``experiment.grasp_missing_depth``: beyond the paper too
 
     @classmethod
     def of(cls, config: dict) -> RowKey:
@@ -50,27 +53,33 @@ class RowKey:
         name = _class_name(controller.get("_target_", "?"))
         detector = _class_name((config.get("perception") or {}).get("_target_", ""))
         perception = _PERCEPTION.get(detector, detector)
-        recovery = str((config.get("experiment") or {}).get("recovery", "none"))
+        experiment = config.get("experiment") or {}
+        beyond = dict(recovery=str(experiment.get("recovery", "none")),
+                      missing_depth=bool(experiment.get("grasp_missing_depth", False)))
         if name == "MVPPolicy":
             gamma = float(controller.get("gamma", float("nan")))
-            return cls(name, gamma=None if gamma != gamma else gamma, perception=perception, recovery=recovery)
+            return cls(name, gamma=None if gamma != gamma else gamma, perception=perception, **beyond)
         if name == "FixedSpiralPolicy":
-            return cls(name, views=int(controller.get("n_views", 0)), perception=perception, recovery=recovery)
+            return cls(name, views=int(controller.get("n_views", 0)), perception=perception, **beyond)
         grid_map = _class_name((config.get("map") or {}).get("_target_", "")) == "GridMap"
         variant = GRID_MAP if name == "SingleViewPolicy" and grid_map else None
-        return cls(name, variant=variant, perception=perception, recovery=recovery)
+        return cls(name, variant=variant, perception=perception, **beyond)
 
     @classmethod
-    def mvp(cls, gamma: float, perception: str = "ggcnn", recovery: str = "none") -> RowKey:
-        return cls("MVPPolicy", gamma=float(gamma), perception=perception, recovery=recovery)
+    def mvp(cls, gamma: float, perception: str = "ggcnn", recovery: str = "none", missing_depth: bool = False
+            ) -> RowKey:
+        return cls("MVPPolicy", gamma=float(gamma), perception=perception, recovery=recovery,
+                   missing_depth=missing_depth)
 
     @classmethod
     def fixed(cls, views: int, perception: str = "ggcnn") -> RowKey:
         return cls("FixedSpiralPolicy", views=int(views), perception=perception)
 
     @classmethod
-    def single_view(cls, perception: str = "ggcnn", variant: str | None = None, recovery: str = "none") -> RowKey:
-        return cls("SingleViewPolicy", variant=variant, perception=perception, recovery=recovery)
+    def single_view(cls, perception: str = "ggcnn", variant: str | None = None, recovery: str = "none",
+                    missing_depth: bool = False) -> RowKey:
+        return cls("SingleViewPolicy", variant=variant, perception=perception, recovery=recovery,
+                   missing_depth=missing_depth)
 
     @classmethod
     def no_exploration(cls, perception: str = "ggcnn") -> RowKey:
@@ -97,7 +106,8 @@ class RowKey:
         else:
             label = _PRETTY.get(self.controller, self.controller)
         label = f"{label}, oracle perception" if self.perception == "oracle" else label
-        return label if self.recovery == "none" else f"{label} + {self.recovery}"
+        label = label if self.recovery == "none" else f"{label} + {self.recovery}"
+        return f"{label} + missing depth" if self.missing_depth else label
 
     @property
     def sort_key(self) -> tuple:
@@ -111,4 +121,5 @@ class RowKey:
         else:
             key = (_ORDER.get(self.controller, 9), 0)
         key = (-1, *key) if self.perception == "oracle" else key
-        return key if self.recovery == "none" else (9, *key)  # rows beyond the paper come last
+        beyond = self.recovery != "none" or self.missing_depth
+        return (9, *key) if beyond else key  # rows beyond the paper come last

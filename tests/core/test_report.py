@@ -401,7 +401,19 @@ def test_the_papers_mvp_rows_are_mvp_with_the_detector_and_no_push():
     assert RowKey.mvp(0.0).is_paper_mvp and RowKey.mvp(0.7).is_paper_mvp
     assert not RowKey.mvp(0.2, perception="oracle").is_paper_mvp
     assert not RowKey.mvp(0.2, recovery="push").is_paper_mvp
+    assert not RowKey.mvp(0.2, missing_depth=True).is_paper_mvp
     assert not RowKey.single_view().is_paper_mvp and not RowKey("MVPPolicy").is_paper_mvp
+
+
+def test_grasping_where_the_depth_goes_missing_is_a_row_of_its_own_beyond_the_paper():
+    config = {"controller": {"_target_": "mvp_tasks.planning.mvp.MVPPolicy", "gamma": 0.2},
+              "perception": {"_target_": "mvp_tasks.perception.ggcnn.GGCNNPredictor"},
+              "experiment": {"recovery": "push", "grasp_missing_depth": True}}
+    key = RowKey.of(config)
+    assert key == RowKey.mvp(0.2, recovery="push", missing_depth=True) != RowKey.mvp(0.2, recovery="push")
+    assert key.label == "MVP, gamma = 0.2 + push + missing depth"
+    assert RowKey.single_view(missing_depth=True).label == "Single viewpoint + missing depth"
+    assert RowKey.mvp(0.7).sort_key < RowKey.single_view(missing_depth=True).sort_key  # after the paper's rows
 
 
 def test_invalid_grasps_are_counted_by_why_they_matched_no_ground_truth_grasp(tmp_path):
@@ -419,3 +431,20 @@ def test_invalid_grasps_are_counted_by_why_they_matched_no_ground_truth_grasp(tm
     assert "| Single viewpoint | 3 | 1 | 0 of 0 | 1 of 1 | 0 of 2 | 0 of 0 | 0 of 0 |" in md.read_text()
     del run.records[1]["unmatched_because"]  # records judged before the field: no table
     assert judge_miss_rows([run]) == []
+
+
+def test_grasps_where_the_depth_went_missing_are_counted_by_what_lay_under_them(tmp_path):
+    from mvp_tasks.experiment.report import unseen_rows, write_table
+
+    run = _run("/o/sv", [0, 1])  # attempt 0 of each pile succeeds, attempt 1 misses
+    for r, source, target in zip(run.records, ("missing_depth", "missing_depth", "map", "missing_depth"),
+                                 ("mug", None, "mug", "box")):
+        r.update(source=source, target_object=target, executable=target == "mug")
+    for p in run.piles:
+        p["materials"] = {"mug": "transparent", "box": "black"}
+    (row,) = unseen_rows([run])
+    assert (row["attempts"], row["executable"], row["successes"]) == (3, 1, 1)
+    assert (row["on_transparent"], row["on_black"], row["on_nothing"], row["on_matte"]) == (1, 1, 1, 0)
+    md, _ = write_table([run], tmp_path)
+    assert "| Single viewpoint | 3 | 1 | 33 | 0 | 1 | 1 | 0 | 1 |" in md.read_text()
+    assert unseen_rows([_run("/o/plain", [0])]) == []  # nothing grasped that way: no table
