@@ -1,13 +1,14 @@
 """The same seed gives the same attempts: one 3-object pile per controller, record for record
 (wall and CPU times aside), against the records committed in ``tests/golden/<set>/``.
 
-Exact equality holds only for the same arithmetic: the same torch, the same precision and, in
-float32, the same kernels (ATen's CPU capability). So each set names the machine it holds for,
-and the test compares against the set that matches this one: ``bf16`` (CPUs with AMX or
-AVX512-BF16, where ``perception.precision=auto`` runs bfloat16) and ``fp32-avx2`` (float32 on
-the AVX2 kernels: AMD EPYC, or an AVX-512 machine with ``ATEN_CPU_CAPABILITY=avx2
-ONEDNN_MAX_CPU_ISA=AVX2``: the machine key names both). On a machine no set matches, the test is
-skipped, not failed.
+Exact equality holds only for the same arithmetic: the same torch, the same precision and the
+same kernels (ATen's CPU capability; for bfloat16, whether oneDNN has AMX). So each set names the
+machine it holds for, and the test compares against the set that matches this one: ``bf16``
+(Intel CPUs with AMX, where ``perception.precision=auto`` runs bfloat16 on AMX tiles),
+``bf16-avx512`` (AVX512-BF16 without AMX, as on an AMD EPYC of that kind: bfloat16 on other
+kernels, other last bits) and ``fp32-avx2`` (float32 on the AVX2 kernels: an AVX2-only AMD EPYC,
+or an AVX-512 machine without bfloat16 with ``ATEN_CPU_CAPABILITY=avx2 ONEDNN_MAX_CPU_ISA=AVX2``: the machine key
+names both). On a machine no set matches, the test is skipped, not failed.
 
 A set may name config ``overrides`` it was written with: a set that could not be rewritten after
 a change of the defaults (no machine of its kind at hand) keeps the options that restore the
@@ -41,13 +42,16 @@ MACHINE_COSTS = ("wall_time_s", "cpu_time_s")
 
 def _machine() -> dict:
     """What the arithmetic depends on: torch, the precision ``auto`` picks, ATen's kernels and
-    whether oneDNN (the convolutions) runs its AVX-512 kernels (unless ``ONEDNN_MAX_CPU_ISA`` caps it)."""
+    whether oneDNN (the convolutions) runs its AVX-512 kernels and AMX tiles (unless
+    ``ONEDNN_MAX_CPU_ISA`` caps it)."""
     cpuinfo = Path("/proc/cpuinfo")
     avx512 = cpuinfo.exists() and " avx512f" in cpuinfo.read_text()
     isa = os.environ.get("ONEDNN_MAX_CPU_ISA", "").upper()
     capped = bool(isa) and not isa.startswith(("AVX512", "AVX10", "ALL", "DEFAULT"))
+    amx = cpuinfo.exists() and " amx_bf16" in cpuinfo.read_text()
     return {"torch": torch.__version__, "precision": resolve_precision("auto"),
-            "cpu_capability": torch.backends.cpu.get_cpu_capability(), "onednn_avx512": bool(avx512 and not capped)}
+            "cpu_capability": torch.backends.cpu.get_cpu_capability(), "onednn_avx512": bool(avx512 and not capped),
+            "amx": bool(amx and not capped)}
 
 
 def _golden_set() -> Path | None:
@@ -73,7 +77,7 @@ def test_a_seeded_pile_gives_the_committed_records(tmp_path, controller):
     folder = _golden_set()
     if os.environ.get("MVP_WRITE_GOLDEN"):
         machine = _machine()
-        folder = folder or GOLDEN / f"{machine['precision']}-{machine['cpu_capability'].lower()}"
+        folder = folder or GOLDEN / f"{machine['precision']}-{machine['cpu_capability'].lower()}"  # a new set
         folder.mkdir(exist_ok=True)
         path = folder / f"{controller}.json"
         overrides = json.loads(path.read_text()).get("overrides", []) if path.exists() else []
