@@ -21,6 +21,7 @@ min_tcp_height_m: 0.012       # the fingertips reach ~1 cm below the TCP
 lift_height_m: 0.25
 release_height_m: 0.15        # lowered over the drop bin before the release (from 0.25 m, objects bounce out)
 retreat_after_release: true   # back up to lift_height_m before the delivery is judged: what hangs on a finger is stuck, what rests is delivered
+open_before_approach: false   # true: the fingers take the grasp's opening before the move to the pre-grasp (authors' code); false: at the pre-grasp
 velocity_scale: 0.5           # of the Panda's joint velocity limits, for the timed motions
 acceleration_scale: 0.5       # of the Panda's joint acceleration limits
 gripper_speed_mps: 0.1        # rate of change of the opening

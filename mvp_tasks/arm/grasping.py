@@ -139,10 +139,13 @@ class Grasping:
         except RuntimeError as error:  # toppra found no timing: no way there
             return self._outcome("unreachable", detail=str(error), phase="plan")
 
+        if self.open_before_approach:
+            self._move_fingers(choice.opening_m / 2)
         status = self._run(timed_pre)
         if status != "done":
             return self._abandon(status, "pregrasp")
-        self._move_fingers(choice.opening_m / 2)
+        if not self.open_before_approach:
+            self._move_fingers(choice.opening_m / 2)
         status = self._run(timed_down, stop_on_objects=True, require_convergence=False)
         if status == "collision":
             return self._abandon(status, "descent")

@@ -85,7 +85,11 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
     fingers open, the hand retreats straight up to ``lift_height_m`` before the delivery is
     judged, so that an object resting in the drop bin against a finger is delivered and one
     hanging on a finger goes up with it (``stuck``), as the paper's scales would weigh the one and
-    not the other (False: judged at the release pose, any finger contact ``stuck``); ``velocity_scale`` /
+    not the other (False: judged at the release pose, any finger contact ``stuck``);
+    ``open_before_approach``: the fingers take a grasp's opening (a push's: closed) before the move
+    to its pre-grasp, as the authors' code sets the gripper to the grasp's width before
+    ``goto_pose`` (False: at the pre-grasp, the fingers still fully open from the last release on
+    the way there); ``velocity_scale`` /
     ``acceleration_scale``: fractions of the Panda's joint limits for the timed motions;
     ``gripper_speed_mps``: the rate the opening changes; ``collision_force_n``: a contact force
     between robot and bins/ground above this aborts the motion (``"collision"``);
@@ -115,6 +119,7 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
                  max_opening_m: float = PANDA_MAX_OPENING_M, opening_fallback: str = "steps",
                  min_tcp_height_m: float = 0.012,
                  lift_height_m: float = 0.25, release_height_m: float = 0.15, retreat_after_release: bool = True,
+                 open_before_approach: bool = False,
                  velocity_scale: float = 0.5,
                  acceleration_scale: float = 0.5,
                  gripper_speed_mps: float = 0.1, collision_force_n: float = 50.0,
@@ -155,6 +160,7 @@ class PandaArm(Reaching, Grasping, Pushing, JointMotion):
         self.lift_height_m = float(lift_height_m)
         self.release_height_m = float(release_height_m)
         self.retreat_after_release = check_bool("arm.retreat_after_release", retreat_after_release)
+        self.open_before_approach = check_bool("arm.open_before_approach", open_before_approach)
         self.velocity_limits_radps = PANDA_VELOCITY_LIMITS_RADPS * velocity_scale
         self.acceleration_limits_radps2 = PANDA_ACCELERATION_LIMITS_RADPS2 * acceleration_scale
         self.gripper_speed_mps = float(gripper_speed_mps)

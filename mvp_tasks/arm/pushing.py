@@ -44,9 +44,12 @@ class Pushing:
             timed_pre = self._time(to_pre, "pregrasp", self.approach_speed_mps)
         except RuntimeError as error:
             return self._push_outcome("unreachable", str(error))
+        if self.open_before_approach:
+            self._move_fingers(PUSH_OPENING_M)
         if (status := self._run(timed_pre)) != "done":
             return self._push_outcome(status, f"{status} on the way above the push", back_off=True)
-        self._move_fingers(PUSH_OPENING_M)
+        if not self.open_before_approach:
+            self._move_fingers(PUSH_OPENING_M)
         status = self._push_line(T_push, "push_descent", stop_on_objects=True)
         if status in ("collision", "unreachable"):
             return self._push_outcome(status, f"{status} in the descent", back_off=True)

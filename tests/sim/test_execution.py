@@ -100,6 +100,29 @@ def test_the_delivery_is_judged_after_the_hand_retreats_from_the_drop_bin(env, r
     assert tcp_z == pytest.approx(arm.lift_height_m if retreat else arm.release_height_m, abs=0.01)
 
 
+@pytest.mark.parametrize("before", [True, False])
+def test_the_fingers_take_the_grasps_opening_before_the_approach_when_asked(env, before):
+    """With ``open_before_approach`` the fingers are at the grasp's opening all the way to the
+    pre-grasp (the authors' code); without, fully open until they get there. It picks either way."""
+    squared_box(env)
+    v = box_vertices(env.unwrapped)
+    centre = 0.5 * (v.min(0) + v.max(0))
+    grasp = Grasp(np.array([centre[0], centre[1], v[:, 2].max() - 0.02]), 0.0, float(np.ptp(v[:, 1])), quality=1.0)
+    arm = PandaArm(env=env, seed=0, open_before_approach=before)
+    arm.move_to_start()
+    run, openings = arm._run, []
+
+    def watched(timed, *args, **kwargs):  # the first timed motion is the one to the pre-grasp
+        openings.append(arm.opening_m)
+        return run(timed, *args, **kwargs)
+
+    arm._run = watched
+    outcome = arm.execute_grasp(grasp, yaw_rad=0.0)
+    assert outcome.reason == "success", outcome.detail
+    asked = arm.opening_for(grasp)
+    assert openings[0] == pytest.approx(asked if before else arm.max_opening_m, abs=0.003)
+
+
 # ----------------------------------------------------------------------------- the oracle and the judge
 
 
