@@ -7,8 +7,8 @@ on it. Traced to the floor plane, its invalid pixels fall on its footprint in ev
 its shadow, the footprint stretched away from the camera); elsewhere the D435 model loses 0.2 %
 of the rays, and more along depth edges, thin lines one or two cells wide. A blob of cells where
 a large share of the rays came back invalid is an object the camera cannot see:
-:meth:`MissingDepthMap.blobs` finds them, and the pick loop grasps the largest one when the grid
-map has no cell to pick (``experiment.grasp_missing_depth``).
+:meth:`MissingDepthMap.blobs` finds them, and the pick loop grasps one when the grid map has no
+cell to pick, or none the hand can execute (``experiment.grasp_missing_depth``).
 
 Conventions as ``mapping.grid_map``: arrays indexed ``[ix, iy]``, world metres. numpy and OpenCV only.
 """
@@ -56,9 +56,9 @@ class UnseenBlob:
 class MissingDepthMap:
     """Per-cell counts of the rays traced to the floor, and of those that came back invalid.
 
-    ``spec``: the grid (the grid map's; it is centred on the bin). ``min_share``: a cell is part of a blob when at least this share of its rays came back
-    invalid (the D435 model loses half of a transparent surface's, ``sensor.transparent_dropout``),
-    from at least ``min_rays`` rays; ``wall_margin_m``: cells whose centre lies within this of the
+    ``spec``: the grid (the grid map's; it is centred on the bin). ``min_share``: a cell is part
+    of a blob when at least this share of its rays came back invalid (the D435 model loses half of
+    a transparent surface's, ``sensor.transparent_dropout``), from at least ``min_rays`` rays; ``wall_margin_m``: cells whose centre lies within this of the
     bin's inner walls (``inner_half_m`` from its centre) or beyond are never part of one (the walls'
     depth edges lie there); a 3 x 3 opening then removes lines up to two cells wide (depth edges),
     and a blob needs ``min_cells`` cells.
