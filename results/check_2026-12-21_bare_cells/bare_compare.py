@@ -6,27 +6,26 @@ and the objects delivered per pile; and where each pile's records first part fro
 
     python bare_compare.py <side folder> [<base folder> ...]
 """
-import collections
-import gzip
-import json
 import sys
+from pathlib import Path
 
 from mvp_tasks.datatypes import HeightField
 from mvp_tasks.experiment.metrics import summarize
-from mvp_tasks.experiment.statistics import cleared_counts, paired_metric, paired_ratio_difference, pooled_ratio
+from mvp_tasks.experiment.report import find_runs
+from mvp_tasks.experiment.statistics import (
+    cleared_counts,
+    paired_metric,
+    paired_ratio_difference,
+    pooled_ratio,
+)
 
 FIELD = HeightField(bin_half_m=0.15, wall_top_m=0.05)
 
 
 def load(*folders):
-    rows = collections.defaultdict(lambda: {"attempts": [], "piles": []})
-    for folder in folders:
-        with gzip.open(f"{folder}/records.jsonl.gz", "rt") as f:
-            for line in f:
-                r = json.loads(line)
-                if r["record"] in ("attempt", "pile"):
-                    rows[r["row"]][r["record"] + "s"].append(r)
-    return rows
+    """Each row of the report folders' archives (``report.find_runs``): its attempts and piles, by label."""
+    return {run.label: {"attempts": run.records, "piles": run.piles}
+            for folder in folders for run in find_runs(Path(folder) / "records.jsonl.gz")}
 
 
 def bare(r):
