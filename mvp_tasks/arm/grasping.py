@@ -53,7 +53,7 @@ class Grasping:
             T_grasp[:3, 3] = choice.tcp_xyz
             T_grasp[2, 3] += option.raised_m
             T_pre = T_grasp.copy()
-            T_pre[2, 3] = max(T_pre[2, 3] + self.pregrasp_height_m, choice.pregrasp_z_m or 0.0)
+            T_pre[2, 3] = self._pregrasp_z(T_pre[2, 3], choice.pregrasp_z_m)
             q0 = self._q_full(self._q_cmd)
             to_pre, r1 = self._ik_tcp.solve_path(
                 interpolate_poses(self._ik_tcp.forward(q0), T_pre, PATH_STEP_M, PATH_STEP_RAD), q0)
@@ -139,13 +139,9 @@ class Grasping:
         except RuntimeError as error:  # toppra found no timing: no way there
             return self._outcome("unreachable", detail=str(error), phase="plan")
 
-        if self.open_before_approach:
-            self._move_fingers(choice.opening_m / 2)
-        status = self._run(timed_pre)
+        status = self._approach(timed_pre, choice.opening_m / 2)
         if status != "done":
             return self._abandon(status, "pregrasp")
-        if not self.open_before_approach:
-            self._move_fingers(choice.opening_m / 2)
         status = self._run(timed_down, stop_on_objects=True, require_convergence=False)
         if status == "collision":
             return self._abandon(status, "descent")

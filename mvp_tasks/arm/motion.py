@@ -138,6 +138,21 @@ class JointMotion:
         self._finger_cmd = float(target_m)
         self._hold(3)
 
+    def _pregrasp_z(self, tcp_z_m: float, least_z_m: float | None) -> float:
+        """The TCP's height at the pre-grasp over a grasp or push whose TCP goes to ``tcp_z_m``:
+        ``pregrasp_height_m`` above it, at least ``least_z_m`` (``ExecutableChoice.pregrasp_z_m``)."""
+        return max(tcp_z_m + self.pregrasp_height_m, least_z_m or 0.0)
+
+    def _approach(self, timed: TimedPath, finger_m: float) -> str:
+        """Follow ``timed`` to a pre-grasp, each finger taking ``finger_m`` before the motion
+        (``open_before_approach``) or once it is done; the motion's status (``_run``)."""
+        if self.open_before_approach:
+            self._move_fingers(finger_m)
+        status = self._run(timed)
+        if status == "done" and not self.open_before_approach:
+            self._move_fingers(finger_m)
+        return status
+
     def _line(self, ik: DifferentialIK, T_goal: np.ndarray) -> np.ndarray | None:
         """Joint waypoints of a straight Cartesian line of ``ik``'s link from the commanded pose."""
         q = self._q_full(self._q_cmd)

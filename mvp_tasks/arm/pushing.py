@@ -36,7 +36,7 @@ class Pushing:
         T_push[:3, :3] = self.tcp_rotation(choice.yaw_rad)
         T_push[:3, 3] = [*choice.start_xy, choice.tcp_z_m]
         T_pre = T_push.copy()
-        T_pre[2, 3] = max(T_pre[2, 3] + self.pregrasp_height_m, choice.pregrasp_z_m or 0.0)
+        T_pre[2, 3] = self._pregrasp_z(T_pre[2, 3], choice.pregrasp_z_m)
         to_pre = self._line(self._ik_tcp, T_pre)
         if to_pre is None:
             return self._push_outcome("unreachable", "no IK path to above the push")
@@ -44,12 +44,8 @@ class Pushing:
             timed_pre = self._time(to_pre, "pregrasp", self.approach_speed_mps)
         except RuntimeError as error:
             return self._push_outcome("unreachable", str(error))
-        if self.open_before_approach:
-            self._move_fingers(PUSH_OPENING_M)
-        if (status := self._run(timed_pre)) != "done":
+        if (status := self._approach(timed_pre, PUSH_OPENING_M)) != "done":
             return self._push_outcome(status, f"{status} on the way above the push", back_off=True)
-        if not self.open_before_approach:
-            self._move_fingers(PUSH_OPENING_M)
         status = self._push_line(T_push, "push_descent", stop_on_objects=True)
         if status in ("collision", "unreachable"):
             return self._push_outcome(status, f"{status} in the descent", back_off=True)
