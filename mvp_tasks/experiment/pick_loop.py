@@ -278,8 +278,8 @@ def run_attempt(world: PickWorld, settings: ExperimentSettings, key: AttemptKey,
     if settings.recovery == "push":
         target = push_target(settings, choice, history, field)
         chosen_push = None if target is None else world.arm.choose_push(field, target, settings.push_distance_m)
-        if chosen_push is not None and choice is not None and choice.source == "missing_depth":
-            chosen_push = replace(chosen_push, pregrasp_z_m=UNSEEN_PREGRASP_Z_M)  # the object's top is not seen
+        if chosen_push is not None and choice is not None:  # from as high as the grasp it replaces
+            chosen_push = replace(chosen_push, pregrasp_z_m=choice.pregrasp_z_m)
     pushed_before = float(history[-1]["push"]["time_s"]) if history and history[-1]["reason"] == PUSHED else 0.0
     if chosen_push is not None:
         grasp, done = (None if choice is None else choice.grasp), push(world, chosen_push)
