@@ -61,7 +61,10 @@ def floor_rays(frame: WristFrame, maps: GraspMaps) -> tuple[np.ndarray, np.ndarr
     down = rays @ R.T
     with np.errstate(divide="ignore", invalid="ignore"):
         s = np.where(down[:, 2] < 0, -t[2] / down[:, 2], np.nan)
-    return t[:2] + down[:, :2] * s[:, None], np.asarray(invalid).reshape(-1)
+    floor_xy = np.empty((len(down), 2))
+    for k in range(2):  # column by column: broadcasting over an (N, 2) view is the slow path
+        floor_xy[:, k] = t[k] + down[:, k] * s
+    return floor_xy, np.asarray(invalid).reshape(-1)
 
 
 def to_world(frame: WristFrame, maps: GraspMaps) -> WorldObservation:

@@ -87,11 +87,11 @@ class MissingDepthMap:
         if len(invalid) != len(floor_xy):
             raise ValueError(f"MissingDepthMap.add_view: invalid must have one flag per ray ({len(floor_xy)}), "
                              f"got {len(invalid)}")
-        n = self.spec.cells
-        with np.errstate(invalid="ignore"):
-            ij = np.floor((floor_xy - np.asarray(self.spec.origin_xy)) / self.spec.cell_size_m)
-        inside = np.all((ij >= 0) & (ij < n), axis=1)
-        flat = (ij[inside, 0] * n + ij[inside, 1]).astype(np.int64)
+        n, (x0, y0), cell = self.spec.cells, self.spec.origin_xy, self.spec.cell_size_m
+        with np.errstate(invalid="ignore"):  # column by column: a reduction over an axis of 2 is the slow path
+            i, j = np.floor((floor_xy[:, 0] - x0) / cell), np.floor((floor_xy[:, 1] - y0) / cell)
+            inside = (i >= 0) & (i < n) & (j >= 0) & (j < n)
+        flat = (i[inside] * n + j[inside]).astype(np.int64)
         self.rays += np.bincount(flat, minlength=n * n).reshape(n, n)
         self.missing += np.bincount(flat[invalid[inside]], minlength=n * n).reshape(n, n)
 
