@@ -255,17 +255,17 @@ class YawOption:
 class ExecutableChoice:
     """The grasp the pick loop executes, decided once (``arm.clearance.choose_executable``).
 
-    ``grasp``: the candidate as the map gave it (its centre on the observed surface); ``rank``:
-    its place among the candidates (0: the best); ``tcp_xyz``: where the TCP is asked to go
+    ``grasp``: the candidate as the map gave it (its centre on the observed surface); ``rank``: its
+    place among the candidates (0: the best); ``tcp_xyz``: where the TCP is asked to go
     (``grasp_depth_m`` below that surface); ``opening_m``: the fingers' opening; ``yaws``: both
     equivalent yaws at that opening, each with its raise, in the order (``angle_rad``,
     ``angle_rad + pi``); ``executable``: whether the fingertips, raised that far, still grip;
-    ``source``: where the grasp came from, the grid map's cells (``"map"``) or a blob of missing
-    depth (``"missing_depth"``, ``mapping.missing_depth``); ``pregrasp_z_m``: when set, the
-    pre-grasp is at least this high (a grasp of an object the camera cannot see comes down from
-    above it), else ``pregrasp_height_m`` over the grasp. The arm executes it as it is; of the two yaws it takes the one with the least raise, then the
-    shorter motion, or the other when the IK cannot reach the first (the clearance knows
-    nothing of the arm's joints).
+    ``source``: where the grasp came from, the grid map's cells (``"map"``) or a blob of missing depth
+    (``"missing_depth"``, ``mapping.missing_depth``); ``pregrasp_z_m``: when set, the pre-grasp is
+    at least this high (a grasp of an object the camera cannot see comes down from above it), else
+    ``pregrasp_height_m`` over the grasp. The arm executes it as it is; of the two yaws it takes the
+    one with the least raise, then the shorter motion, or the other when the IK cannot reach the
+    first (the clearance knows nothing of the arm's joints).
     """
 
     grasp: Grasp

@@ -86,13 +86,14 @@ def push_clearance_height(hand: HandShape, field: HeightField, xy, yaw_rad: floa
 def choose_push(hand: HandShape, field: HeightField, xy, distance_m: float, press_m: float, opening_m: float,
                 min_tcp_height_m: float, fixture_clearance_m: float = 0.005, step_m: float = 0.01,
                 near_wall_m: float = 0.05) -> PushChoice | None:
-    """The push that frees the object whose observed top is at ``xy`` (see the module), or None
-    when nothing was seen there or the hand clears none of the directions. The fingertips (the
-    fingers' lowest point) are asked to go ``press_m`` below the observed top, the TCP never
-    below ``min_tcp_height_m`` nor where the hand would come within ``fixture_clearance_m`` of the floor; they come down at ``xy`` or up to :data:`START_OFFSETS_M` ahead
-    of it, where the observed top is still within ``press_m`` of it (on the same object, away
-    from the wall behind it); each direction is tried at the two yaws that put the finger axis
-    across it, the hand closed to ``opening_m``."""
+    """The push that frees the object whose observed top is at ``xy`` (see the module), or None when
+    nothing was seen there or the hand clears none of the directions. The fingertips (the fingers'
+    lowest point) are asked to go ``press_m`` below the observed top, the TCP never below
+    ``min_tcp_height_m`` nor where the hand would come within ``fixture_clearance_m`` of the floor;
+    they come down at ``xy`` or up to :data:`START_OFFSETS_M` ahead of it, where the observed top is
+    still within ``press_m`` of it (on the same object, away from the wall behind it); each
+    direction is tried at the two yaws that put the finger axis across it, the hand closed to
+    ``opening_m``."""
     xy = np.asarray(xy, dtype=np.float64)[:2]
     top = float(field.surface_at(xy[None])[0])
     if not np.isfinite(top):

@@ -24,11 +24,11 @@ class Pushing:
                            self.min_tcp_height_m, self.wall_clearance_m)
 
     def push(self, choice: PushChoice) -> PushOutcome:
-        """Above ``choice.start_xy`` at the pre-grasp height (at least ``choice.pregrasp_z_m``), close, down (stopping where the
-        fingertips press on an object), drag ``choice.distance_m`` ``push_press_m`` lower than
-        that (or at ``choice.tcp_z_m``, which lies that far into the observed top), then straight
-        up to the lift height; never raises for a failure. ``touched``: the descent stopped on an
-        object or ended with a finger on one."""
+        """Above ``choice.start_xy`` at the pre-grasp height (at least ``choice.pregrasp_z_m``),
+        close, down (stopping where the fingertips press on an object), drag ``choice.distance_m``
+        ``push_press_m`` lower than that (or at ``choice.tcp_z_m``, which lies that far into the
+        observed top), then straight up to the lift height; never raises for a failure. ``touched``:
+        the descent stopped on an object or ended with a finger on one."""
         self._bind()
         self._peak_fixture_force_n, self._collided = 0.0, ("", "")
         self.timed_paths = {}

@@ -56,12 +56,13 @@ class UnseenBlob:
 class MissingDepthMap:
     """Per-cell counts of the rays traced to the floor, and of those that came back invalid.
 
-    ``spec``: the grid (the grid map's; it is centred on the bin). ``min_share``: a cell is part
-    of a blob when at least this share of its rays came back invalid (the D435 model loses half of
-    a transparent surface's, ``sensor.transparent_dropout``), from at least ``min_rays`` rays; ``wall_margin_m``: cells whose centre lies within this of the
-    bin's inner walls (``inner_half_m`` from its centre) or beyond are never part of one (the walls'
-    depth edges lie there); a 3 x 3 opening then removes lines up to two cells wide (depth edges),
-    and a blob needs ``min_cells`` cells.
+    ``spec``: the grid (the grid map's; it is centred on the bin). ``min_share``: a cell is part of
+    a blob when at least this share of its rays came back invalid (the D435 model loses half of a
+    transparent surface's, ``sensor.transparent_dropout``), from at least ``min_rays`` rays;
+    ``wall_margin_m``: cells whose centre lies within this of the bin's inner walls
+    (``inner_half_m`` from its centre) or beyond are never part of one (the walls' depth edges lie
+    there); a 3 x 3 opening then removes lines up to two cells wide (depth edges), and a blob needs
+    ``min_cells`` cells.
     """
 
     def __init__(self, spec: GridSpec | None = None, inner_half_m: float = 0.15, min_share: float = 0.25,
