@@ -402,9 +402,9 @@ def _unseen_lines(runs: list[Run]) -> list[str]:
     rows = unseen_rows(runs)
     if not rows:
         return []
-    lines = ["", "**Grasps where the depth went missing** (beyond the paper: with no cell to pick, the largest "
-             "blob of the floor where the camera's rays kept coming back invalid, grasped blind; what lay under "
-             "the grasp's centre):", "",
+    lines = ["", "**Grasps where the depth went missing** (beyond the paper: with no cell to pick, or none the "
+             "hand can execute, a blob of the floor where the camera's rays kept coming back invalid, grasped "
+             "blind; what lay under the grasp's centre):", "",
              "| Configuration | Attempts | Executable | Success (%) | " + " | ".join(f"on {m}" for m in MATERIALS)
              + " | on nothing |", "|---|---:|---:|---:|" + "---:|" * (len(MATERIALS) + 1)]
     for r in rows:
